@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.25)
+project(toho_vk VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TOHO_NATIVE "Compile for this machine's instruction set (-march=native)" ON)
+option(TOHO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TOHO_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Vulkan REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+# Warnings as errors on our own code; third-party headers are included as SYSTEM.
+# -Wno-missing-field-initializers: `VkFoo info{VK_STRUCTURE_TYPE_FOO}` (zero the rest) is the Vulkan idiom.
+set(TOHO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -Wno-missing-field-initializers -Werror)
+set(TOHO_ARCH_FLAGS "")
+if(TOHO_NATIVE)
+  set(TOHO_ARCH_FLAGS -march=native)
+endif()
+
+include(cmake/EmbedShaders.cmake)
+add_subdirectory(kernels)
+
+add_library(toho
+  engine/vk_result.cpp
+  engine/device_caps.cpp
+  engine/instance.cpp
+  engine/device_selection.cpp
+  engine/context.cpp
+  engine/range_allocator.cpp
+  engine/buffer_arena.cpp
+  engine/pipeline_cache.cpp
+  engine/hazard_tracker.cpp
+  engine/command_stream.cpp
+  runtime/tensor.cpp
+  runtime/linear_validation.cpp
+  runtime/linear_plan.cpp
+  runtime/linear_check.cpp
+  runtime/cpu_backend.cpp
+  runtime/vulkan_backend.cpp
+  runtime/self_test.cpp
+  runtime/version.cpp
+)
+add_library(toho::toho ALIAS toho)
+target_include_directories(toho
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(toho
+  PUBLIC Vulkan::Vulkan
+  PRIVATE toho_kernels Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_compile_options(toho PRIVATE ${TOHO_WARNINGS} ${TOHO_ARCH_FLAGS})
+target_compile_definitions(toho PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
+# GCC 12 reports `__Y may be used uninitialized` inside its own avx512fintrin.h when Eigen's
+# GEMM kernels are inlined (a known false positive of _mm512_undefined_ps); only there.
+set_source_files_properties(runtime/cpu_backend.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+
+add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/device_json.cpp)
+set_target_properties(toho_cli PROPERTIES OUTPUT_NAME toho)
+target_include_directories(toho_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(toho_cli PRIVATE toho nlohmann_json::nlohmann_json)
+target_compile_options(toho_cli PRIVATE ${TOHO_WARNINGS})
+target_compile_definitions(toho_cli PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
+
+if(TOHO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(TOHO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

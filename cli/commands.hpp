@@ -1,0 +1,21 @@
+#pragma once
+// The subcommands of the `toho` executable. Each takes the arguments after its name and
+// returns the process exit status; bad usage throws UsageError.
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace toho::cli {
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+int devices_command(const std::vector<std::string>& args);
+int selftest_command(const std::vector<std::string>& args);
+
+extern const char* const kDevicesHelp;
+extern const char* const kSelftestHelp;
+
+}  // namespace toho::cli

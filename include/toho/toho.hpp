@@ -1,0 +1,13 @@
+#pragma once
+// The whole public API of toho-vk.
+#include "toho/backend.hpp"
+#include "toho/context.hpp"
+#include "toho/device_caps.hpp"
+#include "toho/error.hpp"
+#include "toho/linear.hpp"
+#include "toho/self_test.hpp"
+#include "toho/tensor.hpp"
+
+namespace toho {
+const char* version();
+}

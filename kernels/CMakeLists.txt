@@ -1,0 +1,5 @@
+toho_embed_shaders(toho_kernels SOURCES
+  linear_register_tile.comp
+  linear_shared_tile.comp
+  fma_peak_probe.comp
+)

@@ -1,0 +1,162 @@
+// The cpu backend: Eigen GEMMs with a fused bias/activation/residual epilogue, threaded with
+// OpenMP across batch items (or inside one large GEMM when the batch shares its weights).
+#include <omp.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "runtime/activation.hpp"
+#include "runtime/linear_validation.hpp"
+#include "runtime/tensor_storage.hpp"
+#include "toho/error.hpp"
+
+namespace toho {
+namespace runtime {
+namespace {
+
+using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using ConstMatrixView = Eigen::Map<const RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
+using MatrixView = Eigen::Map<RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
+
+class CpuTensorStorage final : public TensorStorage {
+ public:
+  CpuTensorStorage(const void* owner, size_t elements) : TensorStorage(owner, elements), data(elements, 0.0f) {}
+  std::vector<float> data;
+};
+
+Eigen::Index idx(uint64_t value) { return static_cast<Eigen::Index>(value); }
+
+class CpuBackend final : public Backend {
+ public:
+  explicit CpuBackend(const CpuBackendOptions& options)
+      : threads_(options.threads > 0 ? options.threads : omp_get_max_threads()) {}
+
+  BackendKind kind() const override { return BackendKind::cpu; }
+  std::string name() const override { return "cpu (Eigen, " + std::to_string(threads_) + " threads)"; }
+
+  Tensor create_tensor(size_t elements) override {
+    if (elements == 0) throw Error("cpu backend: cannot create a tensor of 0 elements");
+    return Tensor(std::make_shared<CpuTensorStorage>(this, elements));
+  }
+
+  void write(const Tensor& tensor, std::span<const float> data) override {
+    auto& storage = own(tensor, "write");
+    if (data.size() > storage.elements()) {
+      throw Error("cpu backend: write of " + std::to_string(data.size()) + " elements into a tensor of " +
+                  std::to_string(storage.elements()));
+    }
+    std::copy(data.begin(), data.end(), storage.data.begin());
+  }
+
+  void read(const Tensor& tensor, std::span<float> data) override {
+    const auto& storage = own(tensor, "read");
+    if (data.size() > storage.elements()) {
+      throw Error("cpu backend: read of " + std::to_string(data.size()) + " elements from a tensor of " +
+                  std::to_string(storage.elements()));
+    }
+    std::copy_n(storage.data.begin(), data.size(), data.begin());
+  }
+
+  void linear(const LinearParams& requested, const LinearOperands& ops) override {
+    const LinearLayout checked = resolve_linear_layout(requested);
+    validate_linear_operands(requested, checked, ops, this, "cpu");
+    const LinearParams p = fold_shared_weight_batch(requested);
+    const LinearLayout l = resolve_linear_layout(p);
+    const float* x = data_of(*ops.x);
+    const float* w = data_of(*ops.weight);
+    const float* bias = p.has_bias ? data_of(*ops.bias) : nullptr;
+    const float* residual = p.residual != ResidualMode::none ? data_of(*ops.residual) : nullptr;
+    float* y = data_of(*ops.y);
+    // A residual that is y itself must be read before the GEMM overwrites it: the product then
+    // goes to a scratch matrix.
+    const bool residual_is_y = residual == y;
+
+    // X[b] W[b]^T into y's item b (or scratch); returns where the product is and its row stride.
+    auto product_of_item = [&](uint32_t b, std::vector<float>& scratch) -> std::pair<float*, uint64_t> {
+      float* product = y + b * l.y_item_stride;
+      uint64_t stride = l.y_row_stride;
+      if (residual_is_y) {
+        scratch.resize(uint64_t{p.rows} * p.out_features);
+        product = scratch.data();
+        stride = p.out_features;
+      }
+      ConstMatrixView xb(x + b * l.x_item_stride, p.rows, p.in_features, Eigen::OuterStride<>(idx(l.x_row_stride)));
+      ConstMatrixView wb(w + b * l.w_item_stride, p.out_features, p.in_features,
+                         Eigen::OuterStride<>(idx(l.w_row_stride)));
+      MatrixView out(product, p.rows, p.out_features, Eigen::OuterStride<>(idx(stride)));
+      out.noalias() = xb * wb.transpose();
+      return {product, stride};
+    };
+
+    if (p.batch == 1) {
+      // One GEMM, threaded by Eigen; the epilogue is split across rows.
+      std::vector<float> scratch;
+      const auto [product, stride] = product_of_item(0, scratch);
+      const int chunks = static_cast<int>(std::min<uint32_t>(p.rows, static_cast<uint32_t>(threads_) * 4));
+#pragma omp parallel for num_threads(threads_) schedule(static)
+      for (int c = 0; c < chunks; ++c) {
+        const auto begin = static_cast<uint32_t>(uint64_t{p.rows} * static_cast<uint64_t>(c) / static_cast<uint64_t>(chunks));
+        const auto end = static_cast<uint32_t>(uint64_t{p.rows} * static_cast<uint64_t>(c + 1) / static_cast<uint64_t>(chunks));
+        epilogue(p, l, 0, begin, end, product, stride, bias, residual, y);
+      }
+      return;
+    }
+    // Many items: one thread per item, each GEMM single-threaded (Eigen does not nest threads).
+#pragma omp parallel num_threads(threads_)
+    {
+      std::vector<float> scratch;
+#pragma omp for schedule(static)
+      for (int64_t b = 0; b < int64_t{p.batch}; ++b) {
+        const auto item = static_cast<uint32_t>(b);
+        const auto [product, stride] = product_of_item(item, scratch);
+        epilogue(p, l, item, 0, p.rows, product, stride, bias, residual, y + item * l.y_item_stride);
+      }
+    }
+  }
+
+  void finish() override {}
+
+ private:
+  // y = act(product + bias (+ residual)) (+ residual), rows [row_begin, row_end) of item b.
+  static void epilogue(const LinearParams& p, const LinearLayout& l, uint32_t b, uint32_t row_begin, uint32_t row_end,
+                       const float* product, uint64_t product_stride, const float* bias, const float* residual,
+                       float* yb) {
+    const float* bias_b = bias ? bias + b * l.bias_item_stride : nullptr;
+    const float* residual_b = residual ? residual + b * l.y_item_stride : nullptr;
+    for (uint32_t r = row_begin; r < row_end; ++r) {
+      const float* in = product + r * product_stride;
+      float* out = yb + r * l.y_row_stride;
+      const float* res = residual_b ? residual_b + r * l.y_row_stride : nullptr;
+      for (uint32_t c = 0; c < p.out_features; ++c) {
+        float v = in[c];
+        if (bias_b) v += bias_b[c];
+        if (p.residual == ResidualMode::before_activation) v += res[c];
+        v = activate(p.activation, v);
+        if (p.residual == ResidualMode::after_activation) v = res[c] + p.residual_scale * v;
+        out[c] = v;
+      }
+    }
+  }
+
+  CpuTensorStorage& own(const Tensor& tensor, const char* op) const {
+    if (!tensor.valid()) throw Error(std::string("cpu backend: ") + op + " of an empty tensor handle");
+    if (tensor.storage()->owner() != this) {
+      throw Error(std::string("cpu backend: ") + op + " of a tensor that another backend created");
+    }
+    return static_cast<CpuTensorStorage&>(*tensor.storage());
+  }
+  float* data_of(const Tensor& tensor) const { return static_cast<CpuTensorStorage&>(*tensor.storage()).data.data(); }
+
+  int threads_;
+};
+
+}  // namespace
+}  // namespace runtime
+
+std::unique_ptr<Backend> make_cpu_backend(const CpuBackendOptions& options) {
+  return std::make_unique<runtime::CpuBackend>(options);
+}
+
+}  // namespace toho

@@ -1,0 +1,40 @@
+#pragma once
+// The Vulkan backend: tensors are arena slices, ops are dispatches recorded into one command
+// stream, submitted when the host reads a tensor or calls finish().
+#include <memory>
+
+#include "engine/command_stream.hpp"
+#include "engine/device.hpp"
+#include "runtime/linear_plan.hpp"
+#include "toho/backend.hpp"
+
+namespace toho::runtime {
+
+class VulkanBackend final : public Backend {
+ public:
+  VulkanBackend(Context& context, const VulkanBackendOptions& options, const LinearTiling& tiling = {});
+
+  BackendKind kind() const override { return BackendKind::vulkan; }
+  std::string name() const override;
+  Tensor create_tensor(size_t elements) override;
+  void write(const Tensor& tensor, std::span<const float> data) override;
+  void read(const Tensor& tensor, std::span<float> data) override;
+  void linear(const LinearParams& params, const LinearOperands& operands) override;
+  void finish() override;
+
+  // For tests and benchmarks: what the stream recorded and how a linear op would run.
+  const engine::CommandStream& stream() const { return stream_; }
+  LinearPlan plan(const LinearParams& params) const;
+  Context& context() { return context_; }
+
+ private:
+  const engine::BufferSlice& slice_of(const Tensor& tensor, const char* role) const;
+
+  Context& context_;
+  engine::Device& device_;
+  VulkanBackendOptions options_;
+  LinearTiling tiling_;
+  engine::CommandStream stream_;
+};
+
+}  // namespace toho::runtime
