@@ -1,1 +1,4 @@
-
+add_executable(linear_bench linear_bench.cpp fma_peak.cpp ${PROJECT_SOURCE_DIR}/cli/device_json.cpp)
+target_include_directories(linear_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(linear_bench PRIVATE toho toho_kernels Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
+target_compile_options(linear_bench PRIVATE ${TOHO_WARNINGS} ${TOHO_ARCH_FLAGS} -Wno-maybe-uninitialized)

@@ -20,10 +20,11 @@ std::string to_string(LinearVariant variant) {
 namespace runtime {
 namespace {
 
-// Defaults measured on lavapipe (bench/linear_bench, docs/ARCHITECTURE.md).
-constexpr uint32_t kRegisterTileM = 4;
-constexpr uint32_t kRegisterTileN = 8;
-constexpr uint32_t kRegisterWorkgroup = 64;
+// Register tiles measured on lavapipe with `linear_bench --sweep` (docs/ARCHITECTURE.md): the
+// INR shape runs at 34 GFLOP/s with 32x32, 29-31 with 16x16 or 32x16, 16 with 4x8. The
+// workgroup is one subgroup (one SIMD vector on lavapipe): larger ones ran slower.
+constexpr uint32_t kRegisterTileM = 32;
+constexpr uint32_t kRegisterTileN = 32;
 
 // The textbook GPU tiling: 64x64 blocks, 16 deep, 4x4 outputs per invocation (256 invocations).
 constexpr uint32_t kBlockM = 64, kBlockN = 64, kBlockK = 16, kThreadM = 4, kThreadN = 4;
@@ -66,8 +67,9 @@ LinearPlan plan_linear(const DeviceCaps& caps, LinearVariant requested, const Li
   if (plan.variant == LinearVariant::register_tile) {
     const uint32_t tile_m = tiling.register_tile_m ? tiling.register_tile_m : kRegisterTileM;
     const uint32_t tile_n = tiling.register_tile_n ? tiling.register_tile_n : kRegisterTileN;
-    const uint32_t workgroup = std::min(tiling.register_workgroup ? tiling.register_workgroup : kRegisterWorkgroup,
-                                        caps.max_workgroup_invocations);
+    const uint32_t subgroup = caps.subgroup_size ? caps.subgroup_size : 8;
+    const uint32_t workgroup =
+        std::min(tiling.register_workgroup ? tiling.register_workgroup : subgroup, caps.max_workgroup_invocations);
     // vec4 loads along K need every row and item start of X and W on a 16-byte boundary.
     plan.vec4_k = l.x_row_stride % 4 == 0 && l.w_row_stride % 4 == 0 && l.x_item_stride % 4 == 0 &&
                   l.w_item_stride % 4 == 0;
@@ -76,8 +78,8 @@ LinearPlan plan_linear(const DeviceCaps& caps, LinearVariant requested, const Li
     plan.constants.push_back({0, workgroup});
     plan.constants.push_back({10, tile_m});
     plan.constants.push_back({11, tile_n});
-    const uint64_t tiles = uint64_t{ceil_div(p.rows, tile_m)} * ceil_div(p.out_features, tile_n);
-    plan.groups_x = ceil_div(tiles, workgroup);
+    const uint64_t columns_per_group = uint64_t{workgroup} * tile_n;
+    plan.groups_x = ceil_div(p.rows, tile_m) * ceil_div(p.out_features, columns_per_group);
   } else {
     uint32_t block_m = kBlockM, block_n = kBlockN;
     // Devices that allow fewer than 256 invocations get 32x32 blocks (64 invocations).
