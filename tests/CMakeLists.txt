@@ -1,1 +1,40 @@
+include(GoogleTest)
+find_package(GTest REQUIRED)
 
+# Every test binary links the library and may use its internal headers (engine/, runtime/).
+function(toho_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE toho GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${TOHO_WARNINGS})
+  # Each test runs in its own process; the validation layer is on in every Vulkan test.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "TOHO_VALIDATION=1")
+endfunction()
+
+toho_test(engine_test range_allocator_test.cpp hazard_tracker_test.cpp device_selection_test.cpp vk_result_test.cpp)
+toho_test(vulkan_engine_test context_test.cpp external_context_test.cpp buffer_arena_test.cpp command_stream_test.cpp validation_capture_test.cpp)
+toho_test(linear_test linear_parity_test.cpp cpu_backend_test.cpp linear_errors_test.cpp)
+
+# The executable, as a user runs it. Any validation message (printed to stderr) fails the test.
+set(cli $<TARGET_FILE:toho_cli>)
+add_test(NAME cli.devices COMMAND ${cli} devices)
+add_test(NAME cli.devices_json COMMAND ${cli} devices --json)
+add_test(NAME cli.selftest_all_variants COMMAND ${cli} selftest --variant all)
+add_test(NAME cli.version COMMAND ${cli} --version)
+add_test(NAME cli.unknown_command COMMAND ${cli} frobnicate)
+add_test(NAME cli.unknown_option COMMAND ${cli} devices --bogus)
+add_test(NAME cli.bad_variant COMMAND ${cli} selftest --variant fast)
+add_test(NAME cli.bad_device COMMAND ${cli} selftest --device no-such-device)
+set_tests_properties(cli.devices cli.devices_json cli.selftest_all_variants cli.bad_device PROPERTIES
+  ENVIRONMENT "TOHO_VALIDATION=1" FAIL_REGULAR_EXPRESSION "validation (warning|error)")
+set_tests_properties(cli.devices PROPERTIES PASS_REGULAR_EXPRESSION "picked: [0-9]+")
+set_tests_properties(cli.devices_json PROPERTIES PASS_REGULAR_EXPRESSION "\"selected\": true")
+set_tests_properties(cli.selftest_all_variants PROPERTIES PASS_REGULAR_EXPRESSION "selftest: passed")
+set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "^toho [0-9]+\\.[0-9]+\\.[0-9]+")
+# Usage errors: exit status 2 and one line naming what was wrong.
+set_tests_properties(cli.unknown_command cli.unknown_option cli.bad_variant PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.unknown_command_message COMMAND ${cli} frobnicate)
+set_tests_properties(cli.unknown_command_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown command 'frobnicate'")
+add_test(NAME cli.bad_device_message COMMAND ${cli} selftest --device no-such-device)
+set_tests_properties(cli.bad_device PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(cli.bad_device_message PROPERTIES PASS_REGULAR_EXPRESSION "no Vulkan device name contains \"no-such-device\"")
