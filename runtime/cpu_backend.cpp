@@ -42,20 +42,12 @@ class CpuBackend final : public Backend {
   }
 
   void write(const Tensor& tensor, std::span<const float> data) override {
-    auto& storage = own(tensor, "write");
-    if (data.size() > storage.elements()) {
-      throw Error("cpu backend: write of " + std::to_string(data.size()) + " elements into a tensor of " +
-                  std::to_string(storage.elements()));
-    }
+    auto& storage = static_cast<CpuTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "cpu", "write"));
     std::copy(data.begin(), data.end(), storage.data.begin());
   }
 
   void read(const Tensor& tensor, std::span<float> data) override {
-    const auto& storage = own(tensor, "read");
-    if (data.size() > storage.elements()) {
-      throw Error("cpu backend: read of " + std::to_string(data.size()) + " elements from a tensor of " +
-                  std::to_string(storage.elements()));
-    }
+    const auto& storage = static_cast<CpuTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "cpu", "read"));
     std::copy_n(storage.data.begin(), data.size(), data.begin());
   }
 
@@ -140,13 +132,6 @@ class CpuBackend final : public Backend {
     }
   }
 
-  CpuTensorStorage& own(const Tensor& tensor, const char* op) const {
-    if (!tensor.valid()) throw Error(std::string("cpu backend: ") + op + " of an empty tensor handle");
-    if (tensor.storage()->owner() != this) {
-      throw Error(std::string("cpu backend: ") + op + " of a tensor that another backend created");
-    }
-    return static_cast<CpuTensorStorage&>(*tensor.storage());
-  }
   float* data_of(const Tensor& tensor) const { return static_cast<CpuTensorStorage&>(*tensor.storage()).data.data(); }
 
   int threads_;

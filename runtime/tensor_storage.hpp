@@ -2,6 +2,9 @@
 // The backend-specific storage behind a toho::Tensor. Each backend derives its own and checks
 // that every tensor it is given was made by it.
 #include <cstddef>
+#include <string_view>
+
+#include "toho/tensor.hpp"
 
 namespace toho::runtime {
 
@@ -19,5 +22,11 @@ class TensorStorage {
   const void* owner_;
   size_t elements_;
 };
+
+// The checks every backend makes before copying between the host and `tensor`: a valid
+// handle, made by `owner`, at least `elements` long. Returns the storage; throws toho::Error
+// "<backend> backend: <op> ..." otherwise.
+TensorStorage& checked_host_transfer(const Tensor& tensor, const void* owner, size_t elements, std::string_view backend,
+                                     std::string_view op);
 
 }  // namespace toho::runtime

@@ -26,6 +26,11 @@ class VulkanTensorStorage final : public TensorStorage {
   engine::BufferSlice slice_;
 };
 
+// Operands reach here validated (present, made by this backend): a plain cast.
+const engine::BufferSlice& slice_of(const Tensor* tensor) {
+  return static_cast<const VulkanTensorStorage&>(*tensor->storage()).slice();
+}
+
 std::span<const std::byte> bytes_of(const LinearPushConstants& push) {
   return {reinterpret_cast<const std::byte*>(&push), sizeof(push)};
 }
@@ -55,20 +60,9 @@ Tensor VulkanBackend::create_tensor(size_t elements) {
   return Tensor(std::move(storage));
 }
 
-const engine::BufferSlice& VulkanBackend::slice_of(const Tensor& tensor, const char* role) const {
-  if (!tensor.valid()) throw Error(std::string("vulkan backend: ") + role + ": empty tensor handle");
-  if (tensor.storage()->owner() != this) {
-    throw Error(std::string("vulkan backend: ") + role + ": the tensor was created by another backend");
-  }
-  return static_cast<const VulkanTensorStorage&>(*tensor.storage()).slice();
-}
-
 void VulkanBackend::write(const Tensor& tensor, std::span<const float> data) {
-  const auto& slice = slice_of(tensor, "write");
-  if (data.size() > tensor.size()) {
-    throw Error("vulkan backend: write of " + std::to_string(data.size()) + " elements into a tensor of " +
-                std::to_string(tensor.size()));
-  }
+  const auto& slice =
+      static_cast<VulkanTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "vulkan", "write")).slice();
   if (data.empty()) return;
   const uint64_t bytes = data.size_bytes();
   if (slice.mapped) {
@@ -85,11 +79,8 @@ void VulkanBackend::write(const Tensor& tensor, std::span<const float> data) {
 }
 
 void VulkanBackend::read(const Tensor& tensor, std::span<float> data) {
-  const auto& slice = slice_of(tensor, "read");
-  if (data.size() > tensor.size()) {
-    throw Error("vulkan backend: read of " + std::to_string(data.size()) + " elements from a tensor of " +
-                std::to_string(tensor.size()));
-  }
+  const auto& slice =
+      static_cast<VulkanTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "vulkan", "read")).slice();
   if (data.empty()) return;
   const uint64_t bytes = data.size_bytes();
   if (slice.mapped) {
@@ -122,13 +113,13 @@ void VulkanBackend::linear(const LinearParams& params, const LinearOperands& ops
       device_.pipelines().get(*linear_plan.shader, linear_plan.interface, linear_plan.constants);
 
   // Unused bindings get x: a valid, read-only buffer the kernel never touches.
-  const auto& x = slice_of(*ops.x, "linear x");
+  const auto& x = slice_of(ops.x);
   const engine::BufferBinding bindings[] = {
       {x, false},
-      {slice_of(*ops.weight, "linear weight"), false},
-      {params.has_bias ? slice_of(*ops.bias, "linear bias") : x, false},
-      {params.residual != ResidualMode::none ? slice_of(*ops.residual, "linear residual") : x, false},
-      {slice_of(*ops.y, "linear y"), true},
+      {slice_of(ops.weight), false},
+      {params.has_bias ? slice_of(ops.bias) : x, false},
+      {params.residual != ResidualMode::none ? slice_of(ops.residual) : x, false},
+      {slice_of(ops.y), true},
   };
   for (uint32_t first = 0; first < linear_plan.items; first += linear_plan.items_per_dispatch) {
     linear_plan.push.item_base = first;

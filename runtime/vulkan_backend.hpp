@@ -28,8 +28,6 @@ class VulkanBackend final : public Backend {
   Context& context() { return context_; }
 
  private:
-  const engine::BufferSlice& slice_of(const Tensor& tensor, const char* role) const;
-
   Context& context_;
   engine::Device& device_;
   VulkanBackendOptions options_;

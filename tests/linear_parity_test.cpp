@@ -131,12 +131,18 @@ TEST(LinearPlan, VariantFollowsTheCapabilityRecord) {
   EXPECT_EQ(runtime::resolve_linear_variant(gpu, LinearVariant::register_tile), LinearVariant::register_tile);
 }
 
-TEST(LinearPlan, Vec4PathOnlyForAlignedStrides) {
+// A lavapipe-like capability record, for planning without a device.
+DeviceCaps cpu_device_caps() {
   DeviceCaps caps;
   caps.type = DeviceType::cpu;
   caps.subgroup_size = 8;
   caps.max_workgroup_invocations = 1024;
   caps.max_workgroup_count = {65535, 65535, 65535};
+  return caps;
+}
+
+TEST(LinearPlan, Vec4PathOnlyForAlignedStrides) {
+  const DeviceCaps caps = cpu_device_caps();
   LinearParams p = shape(2, 64, 273, 256);
   p.per_item_weights = true;
   EXPECT_FALSE(runtime::plan_linear(caps, LinearVariant::register_tile, {}, p).vec4_k);
@@ -145,11 +151,8 @@ TEST(LinearPlan, Vec4PathOnlyForAlignedStrides) {
 }
 
 TEST(LinearPlan, WideBatchesAreSplitAcrossDispatches) {
-  DeviceCaps caps;
-  caps.type = DeviceType::cpu;
-  caps.subgroup_size = 8;
-  caps.max_workgroup_invocations = 1024;
-  caps.max_workgroup_count = {65535, 4, 65535};
+  DeviceCaps caps = cpu_device_caps();
+  caps.max_workgroup_count[1] = 4;
   LinearParams p = shape(10, 3, 8, 8);
   p.per_item_weights = true;
   const auto plan = runtime::plan_linear(caps, LinearVariant::register_tile, {}, p);
