@@ -50,6 +50,14 @@ add_library(toho
   runtime/vulkan_backend.cpp
   runtime/self_test.cpp
   runtime/version.cpp
+  weights_format/dtype.cpp
+  weights_format/mapped_file.cpp
+  weights_format/safetensors_reader.cpp
+  weights_format/safetensors_writer.cpp
+  weights_format/manifest.cpp
+  weights_format/schema.cpp
+  weights_format/model_file.cpp
+  weights_format/init_weights.cpp
 )
 add_library(toho::toho ALIAS toho)
 target_include_directories(toho
@@ -57,14 +65,15 @@ target_include_directories(toho
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(toho
   PUBLIC Vulkan::Vulkan
-  PRIVATE toho_kernels Eigen3::Eigen OpenMP::OpenMP_CXX)
+  PRIVATE toho_kernels Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 target_compile_options(toho PRIVATE ${TOHO_WARNINGS} ${TOHO_ARCH_FLAGS})
 target_compile_definitions(toho PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
 # GCC 12 reports `__Y may be used uninitialized` inside its own avx512fintrin.h when Eigen's
 # GEMM kernels are inlined (a known false positive of _mm512_undefined_ps); only there.
 set_source_files_properties(runtime/cpu_backend.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
-add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/device_json.cpp)
+add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/weights_commands.cpp
+  cli/device_json.cpp)
 set_target_properties(toho_cli PROPERTIES OUTPUT_NAME toho)
 target_include_directories(toho_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(toho_cli PRIVATE toho nlohmann_json::nlohmann_json)

@@ -14,8 +14,12 @@ class UsageError : public std::runtime_error {
 
 int devices_command(const std::vector<std::string>& args);
 int selftest_command(const std::vector<std::string>& args);
+int init_weights_command(const std::vector<std::string>& args);
+int info_command(const std::vector<std::string>& args);
 
 extern const char* const kDevicesHelp;
 extern const char* const kSelftestHelp;
+extern const char* const kInitWeightsHelp;
+extern const char* const kInfoHelp;
 
 }  // namespace toho::cli

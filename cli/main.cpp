@@ -15,6 +15,8 @@ constexpr const char* kHelp =
     "commands:\n"
     "  devices    list the Vulkan devices and the one toho picks\n"
     "  selftest   check the linear kernel on a device against the cpu backend\n"
+    "  init-weights  write a model file with seeded random weights\n"
+    "  info       validate a model file and describe it\n"
     "\n"
     "  toho <command> --help   help for one command\n"
     "  toho --version          print the version\n"
@@ -55,6 +57,14 @@ int main(int argc, char** argv) {
     if (command == "selftest") {
       if (wants_help(args)) return std::cout << kSelftestHelp, 0;
       return selftest_command(args);
+    }
+    if (command == "init-weights") {
+      if (wants_help(args)) return std::cout << kInitWeightsHelp, 0;
+      return init_weights_command(args);
+    }
+    if (command == "info") {
+      if (wants_help(args)) return std::cout << kInfoHelp, 0;
+      return info_command(args);
     }
     throw UsageError("unknown command '" + command + "' (see toho --help)");
   } catch (const UsageError& e) {

@@ -14,6 +14,44 @@ endfunction()
 toho_test(engine_test range_allocator_test.cpp hazard_tracker_test.cpp device_selection_test.cpp vk_result_test.cpp)
 toho_test(vulkan_engine_test context_test.cpp external_context_test.cpp buffer_arena_test.cpp command_stream_test.cpp validation_capture_test.cpp)
 toho_test(linear_test linear_parity_test.cpp cpu_backend_test.cpp linear_errors_test.cpp)
+toho_test(weights_test weights_format_test.cpp weights_hostile_test.cpp)
+target_link_libraries(weights_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(weights_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The fuzzer: the weights parser and schema check built with clang, libFuzzer, ASan and UBSan,
+# run for a fixed number of inputs from the hostile corpus and the fixture model (label fuzz).
+find_program(TOHO_CLANGXX clang++)
+if(TOHO_CLANGXX)
+  set(fuzz_sources
+    ${PROJECT_SOURCE_DIR}/tests/fuzz/safetensors_fuzz.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/dtype.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/mapped_file.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/safetensors_reader.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/safetensors_writer.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/manifest.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/schema.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/model_file.cpp)
+  set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/safetensors_fuzz)
+  add_custom_command(OUTPUT ${fuzzer}
+    COMMAND ${TOHO_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+            -I${PROJECT_SOURCE_DIR} -I${PROJECT_SOURCE_DIR}/include -MD -MF ${fuzzer}.d ${fuzz_sources} -o ${fuzzer}
+    DEPENDS ${fuzz_sources}
+    DEPFILE ${fuzzer}.d
+    COMMENT "clang++ -fsanitize=fuzzer safetensors_fuzz"
+    VERBATIM)
+  add_custom_target(safetensors_fuzz ALL DEPENDS ${fuzzer})
+  set(fuzz_work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)
+  add_test(NAME fuzz.safetensors
+    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+            ${fuzzer} -runs=1000000 -max_total_time=120 -max_len=4096 -timeout=10
+            -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz-crash-
+            ${fuzz_work} ${PROJECT_SOURCE_DIR}/tests/hostile ${PROJECT_SOURCE_DIR}/tests/fixtures)
+  set_tests_properties(fuzz.safetensors PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_work)
+  add_test(NAME fuzz.prepare_corpus COMMAND ${CMAKE_COMMAND} -E make_directory ${fuzz_work})
+  set_tests_properties(fuzz.prepare_corpus PROPERTIES FIXTURES_SETUP fuzz_work)
+else()
+  message(WARNING "clang++ not found: the fuzz test is not built (scripts/install-deps.sh installs clang)")
+endif()
 
 # The executable, as a user runs it. Any validation message (printed to stderr) fails the test.
 set(cli $<TARGET_FILE:toho_cli>)

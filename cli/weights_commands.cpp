@@ -1,0 +1,139 @@
+// `toho init-weights` and `toho info`: make a seeded random model file; describe a model file.
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "toho/error.hpp"
+#include "toho/model.hpp"
+#include "weights_format/model_layout.hpp"
+
+namespace toho::cli {
+
+const char* const kInitWeightsHelp =
+    "usage: toho init-weights --out FILE [--preset demo|paper] [--seed N] [--dtype f32|f16|bf16] [--force]\n"
+    "  Writes a model with seeded random weights (PyTorch's default init), marked untrained.\n"
+    "  --preset   paper: the MODEL-SPEC sizes; demo: a smaller model (default demo)\n"
+    "  --seed     random seed, a non-negative integer (default 0)\n"
+    "  --dtype    storage type of every tensor (default f32)\n"
+    "  --force    replace FILE if it exists\n";
+
+const char* const kInfoHelp =
+    "usage: toho info FILE [--json]\n"
+    "  Validates a model file and prints its manifest, the parameter count of each network,\n"
+    "  its size and the dtypes it stores.\n";
+
+namespace {
+
+uint64_t parse_seed(const std::string& text) {
+  if (text.empty() || text.size() > 19 || text.find_first_not_of("0123456789") != std::string::npos) {
+    throw UsageError("toho init-weights: --seed must be a non-negative integer, not '" + text + "'");
+  }
+  return std::stoull(text);
+}
+
+StorageType parse_storage(const std::string& text, const char* command) {
+  if (text == "f32") return StorageType::f32;
+  if (text == "f16") return StorageType::f16;
+  if (text == "bf16") return StorageType::bf16;
+  throw UsageError(std::string(command) + ": --dtype must be f32, f16 or bf16, not '" + text + "'");
+}
+
+const char* storage_name(StorageType storage) {
+  switch (storage) {
+    case StorageType::f32: return "F32";
+    case StorageType::f16: return "F16";
+    case StorageType::bf16: return "BF16";
+  }
+  return "?";
+}
+
+}  // namespace
+
+int init_weights_command(const std::vector<std::string>& args) {
+  std::string out, preset = "demo";
+  uint64_t seed = 0;
+  StorageType storage = StorageType::f32;
+  bool force = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw UsageError("toho init-weights: " + arg + " needs a value");
+      return args[++i];
+    };
+    if (arg == "--out") {
+      out = value();
+    } else if (arg == "--preset") {
+      preset = value();
+      if (preset != "demo" && preset != "paper") {
+        throw UsageError("toho init-weights: --preset must be demo or paper, not '" + preset + "'");
+      }
+    } else if (arg == "--seed") {
+      seed = parse_seed(value());
+    } else if (arg == "--dtype") {
+      storage = parse_storage(value(), "toho init-weights");
+    } else if (arg == "--force") {
+      force = true;
+    } else {
+      throw UsageError("toho init-weights: unknown option '" + arg + "'");
+    }
+  }
+  if (out.empty()) throw UsageError("toho init-weights: --out FILE is required");
+  if (!force && std::filesystem::exists(out)) {
+    throw Error(out + " exists; pass --force to replace it");
+  }
+  ModelManifest manifest = manifest_preset(preset);
+  manifest.provenance = "untrained: toho init-weights --preset " + preset + " --seed " + std::to_string(seed);
+  save_model(init_model(manifest, seed), out, storage);
+  std::cout << "wrote " << out << " (" << preset << " preset, seed " << seed << ", " << storage_name(storage) << ")\n";
+  return 0;
+}
+
+int info_command(const std::vector<std::string>& args) {
+  std::string path;
+  bool json_output = false;
+  for (const auto& arg : args) {
+    if (arg == "--json") {
+      json_output = true;
+    } else if (!arg.empty() && arg[0] == '-') {
+      throw UsageError("toho info: unknown option '" + arg + "'");
+    } else if (path.empty()) {
+      path = arg;
+    } else {
+      throw UsageError("toho info: one FILE only (got '" + path + "' and '" + arg + "')");
+    }
+  }
+  if (path.empty()) throw UsageError("toho info: FILE is required");
+  const Model model = load_model(path);
+  std::map<std::string, uint64_t> dtype_counts;
+  for (const auto& [name, tensor] : model.tensors) ++dtype_counts[storage_name(tensor.stored_as)];
+  const auto sizes = network_sizes(model.manifest);
+  uint64_t total = 0;
+  for (const auto& s : sizes) total += s.parameters;
+  const uint64_t bytes = std::filesystem::file_size(path);
+
+  if (json_output) {
+    nlohmann::json out;
+    out["file"] = path;
+    out["bytes"] = bytes;
+    out["manifest"] = nlohmann::json::parse(model.manifest.to_json());
+    for (const auto& s : sizes) out["networks"][s.network] = {{"tensors", s.tensors}, {"parameters", s.parameters}};
+    out["parameters"] = total;
+    out["dtypes"] = dtype_counts;
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << path << ": " << bytes << " bytes, " << model.tensors.size() << " tensors, " << total << " parameters\n"
+            << "provenance: " << model.manifest.provenance << "\n"
+            << "manifest:\n" << nlohmann::json::parse(model.manifest.to_json()).dump(2) << "\n"
+            << "networks:\n";
+  for (const auto& s : sizes) {
+    std::cout << "  " << s.network << ": " << s.parameters << " parameters in " << s.tensors << " tensors\n";
+  }
+  std::cout << "dtypes:";
+  for (const auto& [dtype, count] : dtype_counts) std::cout << " " << dtype << " x" << count;
+  std::cout << "\n";
+  return 0;
+}
+
+}  // namespace toho::cli

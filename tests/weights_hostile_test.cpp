@@ -1,0 +1,58 @@
+// Every file of the hostile corpus (tests/hostile/, made by make_hostile.py) gives one
+// toho::Error that names the file and says what is wrong.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "toho/error.hpp"
+#include "toho/model.hpp"
+
+namespace toho {
+namespace {
+
+const std::string kHostileDir = std::string(TOHO_SOURCE_DIR) + "/tests/hostile/";
+
+std::vector<std::pair<std::string, std::string>> hostile_cases() {
+  std::ifstream in(kHostileDir + "cases.json");
+  const nlohmann::json table = nlohmann::json::parse(in);
+  std::vector<std::pair<std::string, std::string>> cases;
+  for (const auto& [file, message] : table.items()) cases.emplace_back(file, message.get<std::string>());
+  return cases;
+}
+
+class HostileFile : public ::testing::TestWithParam<std::pair<std::string, std::string>> {};
+
+TEST_P(HostileFile, GivesOneClearError) {
+  const auto& [file, expected] = GetParam();
+  const std::string path = kHostileDir + file;
+  try {
+    load_model(path);
+    FAIL() << path << " loaded without an error";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(expected), std::string::npos) << "message: " << message;
+    EXPECT_EQ(message.rfind(path, 0), 0u) << "the message should start with the file: " << message;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Corpus, HostileFile, ::testing::ValuesIn(hostile_cases()), [](const auto& test_info) {
+  std::string name = test_info.param.first.substr(0, test_info.param.first.find('.'));
+  return name;
+});
+
+TEST(HostileFile, CorpusIsNotEmpty) { EXPECT_GE(hostile_cases().size(), 20u); }
+
+TEST(HostileFile, MissingFileNamesThePath) {
+  try {
+    load_model("/nonexistent/model.safetensors");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open /nonexistent/model.safetensors"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HostileFile, DirectoryIsNotAModel) { EXPECT_THROW(load_model(kHostileDir), Error); }
+
+}  // namespace
+}  // namespace toho
