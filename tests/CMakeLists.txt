@@ -76,3 +76,33 @@ set_tests_properties(cli.unknown_command_message PROPERTIES PASS_REGULAR_EXPRESS
 add_test(NAME cli.bad_device_message COMMAND ${cli} selftest --device no-such-device)
 set_tests_properties(cli.bad_device PROPERTIES WILL_FAIL TRUE)
 set_tests_properties(cli.bad_device_message PROPERTIES PASS_REGULAR_EXPRESSION "no Vulkan device name contains \"no-such-device\"")
+
+# Weights files from the command line, and across C++ and python/ (python tests need Debian's
+# python3-torch and python3-numpy; without them they report SKIPPED, exit 77).
+add_test(NAME cli.init_weights_and_info
+  COMMAND sh -c "rm -f m.safetensors && $<TARGET_FILE:toho_cli> init-weights --preset demo --seed 3 --out m.safetensors && $<TARGET_FILE:toho_cli> info m.safetensors"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.init_weights_and_info PROPERTIES
+  PASS_REGULAR_EXPRESSION "inbetween: [0-9]+ parameters in 20 tensors")
+add_test(NAME cli.info_fixture_model COMMAND ${cli} info ${PROJECT_SOURCE_DIR}/tests/fixtures/tiny_model.safetensors)
+set_tests_properties(cli.info_fixture_model PROPERTIES PASS_REGULAR_EXPRESSION "goal_net: [0-9]+ parameters")
+add_test(NAME cli.info_hostile_file COMMAND ${cli} info ${PROJECT_SOURCE_DIR}/tests/hostile/overlap.safetensors)
+set_tests_properties(cli.info_hostile_file PROPERTIES PASS_REGULAR_EXPRESSION "toho: error: .*overlap.safetensors: tensor 'b'.*overlaps")
+add_test(NAME cli.init_weights_keeps_existing_file
+  COMMAND sh -c "touch keep.safetensors && ! $<TARGET_FILE:toho_cli> init-weights --out keep.safetensors"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.init_weights_keeps_existing_file PROPERTIES PASS_REGULAR_EXPRESSION "exists; pass --force")
+add_test(NAME cli.init_weights_bad_seed COMMAND ${cli} init-weights --out x.safetensors --seed -4)
+set_tests_properties(cli.init_weights_bad_seed PROPERTIES PASS_REGULAR_EXPRESSION "--seed must be a non-negative integer, not '-4'")
+add_test(NAME cli.init_weights_bad_preset COMMAND ${cli} init-weights --out x.safetensors --preset huge)
+set_tests_properties(cli.init_weights_bad_preset PROPERTIES PASS_REGULAR_EXPRESSION "--preset must be demo or paper")
+
+add_test(NAME interop.cpp_python_weights
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/interop/cpp_python_interop.sh $<TARGET_FILE:toho_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME python.unit
+  COMMAND /usr/bin/python3 -m unittest discover -s python/tests -t python
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME python.fixtures_match_torch
+  COMMAND /usr/bin/python3 python/make_fixtures.py --check tests/fixtures
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(interop.cpp_python_weights python.fixtures_match_torch PROPERTIES SKIP_RETURN_CODE 77)

@@ -247,6 +247,26 @@ TEST(Model, SchemaErrorsNameTheTensor) {
   }, "element 0 is infinite");
 }
 
+// tests/fixtures/tiny_model.safetensors is written by python/make_fixtures.py.
+TEST(Model, PythonWrittenFixtureLoadsAndRoundTripsByteForByte) {
+  const std::string fixture = std::string(TOHO_SOURCE_DIR) + "/tests/fixtures/tiny_model.safetensors";
+  const Model model = load_model(fixture);
+  ModelManifest expected = tiny_manifest();  // python's `tiny` preset; provenance is free text
+  expected.provenance = model.manifest.provenance;
+  EXPECT_EQ(model.manifest.to_json(), expected.to_json());
+  const std::string copy = temp_path("fixture_copy.safetensors");
+  save_model(model, copy, StorageType::f32);
+  const weights::SafetensorsFile original(fixture), rewritten(copy);
+  ASSERT_EQ(original.layout().tensors.size(), rewritten.layout().tensors.size());
+  for (const auto& entry : original.layout().tensors) {
+    const auto* other = rewritten.find(entry.name);
+    ASSERT_NE(other, nullptr) << entry.name;
+    const auto x = original.bytes(entry), y = rewritten.bytes(*other);
+    EXPECT_TRUE(x.size() == y.size() && std::equal(x.begin(), x.end(), y.begin())) << entry.name;
+  }
+  std::filesystem::remove(copy);
+}
+
 TEST(Model, NetworkSizesCountEveryParameter) {
   const ModelManifest m = manifest_preset("paper");
   uint64_t total = 0, tensors = 0;
