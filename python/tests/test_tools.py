@@ -1,0 +1,144 @@
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+import unittest
+
+try:
+    from . import _paths
+except ImportError:
+    import _paths
+
+TOOLS = os.path.join(_paths.PYTHON_DIR, "tools")
+MODEL = os.path.join(_paths.FIXTURES_DIR, "tiny_model.safetensors")
+
+if _paths.HAVE_NUMPY:
+    import numpy as np
+    from toho_ref.safetensors_io import read_safetensors, write_safetensors
+
+
+def tool(name, *args):
+    return subprocess.run([sys.executable, os.path.join(TOOLS, name), *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+@unittest.skipUnless(_paths.HAVE_NUMPY, "python3-numpy not installed")
+class RoundTripAndCompare(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.d = self.dir.name
+        self.a = os.path.join(self.d, "a.safetensors")
+        raw = {
+            "f32": ("F32", (2, 2), struct.pack("<4I", 0x3F800000, 0x7FA00001, 0x80000000, 0x00000001)),
+            "f16": ("F16", (3,), struct.pack("<3H", 0x7D01, 0x0001, 0xFC00)),
+            "bf16": ("BF16", (2,), struct.pack("<2H", 0x7F81, 0x3F80)),
+            "empty": ("F32", (0,), b""),
+        }
+        write_safetensors(self.a, raw, {"toho": "{}", "note": "n"})
+        self.raw = raw
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def test_roundtrip_keeps_bytes_and_metadata(self):
+        b = os.path.join(self.d, "b.safetensors")
+        p = tool("roundtrip.py", self.a, b)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        _, meta, raw = read_safetensors(b)
+        self.assertEqual(raw, self.raw)
+        self.assertEqual(meta, {"toho": "{}", "note": "n"})
+        p = tool("compare_tensor_bytes.py", self.a, b)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+
+    def test_roundtrip_of_the_model_is_byte_identical(self):
+        b = os.path.join(self.d, "m.safetensors")
+        self.assertEqual(tool("roundtrip.py", MODEL, b).returncode, 0)
+        with open(MODEL, "rb") as f1, open(b, "rb") as f2:
+            self.assertEqual(f1.read(), f2.read())
+
+    def test_roundtrip_rejects_a_bad_file(self):
+        bad = os.path.join(self.d, "bad.safetensors")
+        with open(bad, "wb") as f:
+            f.write(b"\x03\0\0\0\0\0\0\0{}")
+        p = tool("roundtrip.py", bad, os.path.join(self.d, "out.safetensors"))
+        self.assertEqual(p.returncode, 1)
+        self.assertFalse(os.path.exists(os.path.join(self.d, "out.safetensors")))
+
+    def test_compare_finds_differences(self):
+        def variant(change):
+            raw = dict(self.raw)
+            change(raw)
+            path = os.path.join(self.d, "v.safetensors")
+            write_safetensors(path, raw, {"other": "metadata is not compared"})
+            return tool("compare_tensor_bytes.py", self.a, path)
+
+        self.assertEqual(variant(lambda r: None).returncode, 0)
+        cases = [
+            (lambda r: r.pop("f16"), "'f16' is only in the first file"),
+            (lambda r: r.__setitem__("new", ("F32", (1,), b"\0" * 4)), "'new' is only in the second file"),
+            (lambda r: r.__setitem__("f16", ("BF16", (3,), r["f16"][2])), "'f16': dtype F16 vs BF16"),
+            (lambda r: r.__setitem__("f32", ("F32", (4,), r["f32"][2])), "'f32': shape [2, 2] vs [4]"),
+            (lambda r: r.__setitem__("bf16", ("BF16", (2,), struct.pack("<2H", 0x7F81, 0x3F81))),
+             "'bf16': bytes differ first at byte 2"),
+        ]
+        for change, words in cases:
+            p = variant(change)
+            self.assertEqual(p.returncode, 1, words)
+            self.assertIn(words, p.stdout)
+
+    def test_compare_rejects_a_bad_file(self):
+        bad = os.path.join(self.d, "bad.safetensors")
+        with open(bad, "wb") as f:
+            f.write(b"\0\0")
+        p = tool("compare_tensor_bytes.py", self.a, bad)
+        self.assertEqual(p.returncode, 1)
+        self.assertIn("too short", p.stdout)
+
+
+@unittest.skipUnless(_paths.HAVE_TORCH, "python3-torch not installed")
+class CheckModel(unittest.TestCase):
+    def test_tiny_fixture(self):
+        p = tool("check_model.py", MODEL)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        self.assertEqual(len(p.stdout.strip().splitlines()), 1)
+        self.assertTrue(p.stdout.startswith("OK "))
+
+    def test_demo_preset_in_bf16(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "demo.safetensors")
+            p = tool("init_weights.py", "--preset", "demo", "--seed", "2", "--dtype", "BF16", path)
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            p = tool("check_model.py", path)
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            self.assertIn("BF16", p.stdout)
+
+    def test_rejects(self):
+        with tempfile.TemporaryDirectory() as d:
+            tensors, meta, _ = read_safetensors(MODEL)
+            cases = {
+                "fixture": (os.path.join(_paths.FIXTURES_DIR, "tiny_inr.safetensors"), "toho"),
+            }
+            path = os.path.join(d, "missing.safetensors")
+            t = dict(tensors)
+            del t["inbetween.hyper.res1.alpha"]
+            write_safetensors(path, t, meta)
+            cases["missing"] = (path, "inbetween.hyper.res1.alpha")
+            path = os.path.join(d, "nan.safetensors")
+            t = dict(tensors)
+            t["goal_net.rb1.fc1.bias"] = t["goal_net.rb1.fc1.bias"].copy()
+            t["goal_net.rb1.fc1.bias"][2] = np.inf
+            write_safetensors(path, t, meta)
+            cases["nan"] = (path, "non-finite")
+            path = os.path.join(d, "manifest.safetensors")
+            write_safetensors(path, tensors, {"toho": meta["toho"].replace('"rank":2', '"rank":0')})
+            cases["manifest"] = (path, "inbetween.rank")
+            for name, (path, words) in cases.items():
+                p = tool("check_model.py", path)
+                self.assertEqual(p.returncode, 1, name)
+                self.assertTrue(p.stdout.startswith("FAIL "), name)
+                self.assertIn(words, p.stdout, name)
+
+
+if __name__ == "__main__":
+    unittest.main()
