@@ -23,10 +23,20 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 # -Wno-missing-field-initializers: `VkFoo info{VK_STRUCTURE_TYPE_FOO}` (zero the rest) is the Vulkan idiom.
 set(TOHO_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   -Wno-missing-field-initializers -Werror)
+# GCC 12 at -O3 reports -Wrestrict inside libstdc++ for plain std::string concatenation (GCC bug
+# 105329, a false positive); it is off for that reason alone.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND TOHO_WARNINGS -Wno-restrict)
+endif()
 set(TOHO_ARCH_FLAGS "")
 if(TOHO_NATIVE)
   set(TOHO_ARCH_FLAGS -march=native)
 endif()
+
+# No FMA contraction of scalar code: results then do not depend on -march or on which target a
+# header is compiled into (tests compare the engine's outputs bit for bit). Eigen's kernels use
+# FMA intrinsics explicitly and are unaffected.
+add_compile_options(-ffp-contract=off)
 
 include(cmake/EmbedShaders.cmake)
 add_subdirectory(kernels)
@@ -47,8 +57,13 @@ add_library(toho
   runtime/linear_plan.cpp
   runtime/linear_check.cpp
   runtime/cpu_backend.cpp
+  runtime/cpu_inr_ops.cpp
+  runtime/inr_validation.cpp
+  runtime/inr_plan.cpp
   runtime/vulkan_backend.cpp
   runtime/self_test.cpp
+  runtime/tau_schedule.cpp
+  runtime/inbetweener.cpp
   runtime/version.cpp
   weights_format/dtype.cpp
   weights_format/mapped_file.cpp
@@ -70,7 +85,7 @@ target_compile_options(toho PRIVATE ${TOHO_WARNINGS} ${TOHO_ARCH_FLAGS})
 target_compile_definitions(toho PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
 # GCC 12 reports `__Y may be used uninitialized` inside its own avx512fintrin.h when Eigen's
 # GEMM kernels are inlined (a known false positive of _mm512_undefined_ps); only there.
-set_source_files_properties(runtime/cpu_backend.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(runtime/cpu_backend.cpp runtime/cpu_inr_ops.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/weights_commands.cpp
   cli/device_json.cpp)

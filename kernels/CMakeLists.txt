@@ -2,4 +2,7 @@ toho_embed_shaders(toho_kernels SOURCES
   linear_register_tile.comp
   linear_shared_tile.comp
   fma_peak_probe.comp
+  fmm_synthesize.comp
+  inr_layer.comp
+  inr_output.comp
 )

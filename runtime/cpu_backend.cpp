@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "runtime/activation.hpp"
+#include "runtime/cpu_inr_ops.hpp"
+#include "runtime/inr_validation.hpp"
 #include "runtime/linear_validation.hpp"
 #include "runtime/tensor_storage.hpp"
 #include "toho/error.hpp"
@@ -106,6 +108,25 @@ class CpuBackend final : public Backend {
         epilogue(p, l, item, 0, p.rows, product, stride, bias, residual, y + item * l.y_item_stride);
       }
     }
+  }
+
+  void fmm_synthesize(const FmmParams& p, const FmmOperands& o) override {
+    validate_fmm(p, o, this, "cpu");
+    cpu_fmm_synthesize(p, data_of(*o.connector), data_of(*o.w_shared), data_of(*o.b_shared), data_of(*o.weight),
+                       data_of(*o.bias), threads_);
+  }
+
+  void inr_layer(const InrLayerParams& p, const InrLayerOperands& o) override {
+    validate_inr_layer(p, o, this, "cpu");
+    cpu_inr_layer(p, p.x_features > 0 ? data_of(*o.x) : nullptr, data_of(*o.tau), data_of(*o.weight),
+                  data_of(*o.bias), data_of(*o.y), threads_);
+  }
+
+  void inr_output(const InrOutputParams& p, const InrOutputOperands& o) override {
+    validate_inr_output(p, o, this, "cpu");
+    cpu_inr_output(p, data_of(*o.y), data_of(*o.tau), data_of(*o.key_rotations), data_of(*o.key_translations),
+                   data_of(*o.rotations), data_of(*o.translations), p.contact_count > 0 ? data_of(*o.contacts) : nullptr,
+                   threads_);
   }
 
   void finish() override {}

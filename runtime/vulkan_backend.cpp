@@ -2,9 +2,12 @@
 
 #include <cstring>
 
+#include "runtime/inr_plan.hpp"
+#include "runtime/inr_validation.hpp"
 #include "runtime/linear_validation.hpp"
 #include "runtime/tensor_storage.hpp"
 #include "toho/error.hpp"
+#include "toho_kernels/shaders.hpp"
 
 namespace toho {
 namespace runtime {
@@ -31,9 +34,12 @@ const engine::BufferSlice& slice_of(const Tensor* tensor) {
   return static_cast<const VulkanTensorStorage&>(*tensor->storage()).slice();
 }
 
-std::span<const std::byte> bytes_of(const LinearPushConstants& push) {
+template <typename Push>
+std::span<const std::byte> bytes_of(const Push& push) {
   return {reinterpret_cast<const std::byte*>(&push), sizeof(push)};
 }
+
+uint32_t ceil_div(uint64_t a, uint64_t b) { return static_cast<uint32_t>((a + b - 1) / b); }
 
 }  // namespace
 
@@ -126,9 +132,94 @@ void VulkanBackend::linear(const LinearParams& params, const LinearOperands& ops
     const uint32_t items = std::min(linear_plan.items_per_dispatch, linear_plan.items - first);
     stream_.dispatch(pipeline, bindings, bytes_of(linear_plan.push), {linear_plan.groups_x, items, 1});
   }
-  for (const Tensor* t : {ops.x, ops.weight, ops.bias, ops.residual, static_cast<const Tensor*>(ops.y)}) {
+  keep_alive({ops.x, ops.weight, ops.bias, ops.residual, ops.y});
+}
+
+void VulkanBackend::keep_alive(std::initializer_list<const Tensor*> tensors) {
+  for (const Tensor* t : tensors) {
     if (t != nullptr) stream_.keep_alive(t->shared_storage());
   }
+}
+
+Tensor VulkanBackend::upload_pieces(std::span<const InrPiece> pieces) {
+  static_assert(sizeof(InrPiece) == 3 * sizeof(float));
+  // The words travel as floats bit for bit (memcpy, no arithmetic); the kernels read them as uint.
+  std::vector<float> words(3 * pieces.size());
+  std::memcpy(words.data(), pieces.data(), pieces.size_bytes());
+  Tensor tensor = create_tensor(words.size());
+  write(tensor, words);
+  stream_.keep_alive(tensor.shared_storage());
+  return tensor;
+}
+
+void VulkanBackend::fmm_synthesize(const FmmParams& p, const FmmOperands& o) {
+  validate_fmm(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::fmm_synthesize, {5, sizeof(FmmPushConstants)}, {});
+  const engine::BufferBinding bindings[] = {{slice_of(o.connector), false}, {slice_of(o.w_shared), false},
+                                            {slice_of(o.b_shared), false},  {slice_of(o.weight), true},
+                                            {slice_of(o.bias), true}};
+  FmmPushConstants push{p.out_features, p.in_features, p.w_row_stride, p.rank, p.connector_stride,
+                        p.a_offset,     p.b_offset,    p.db_offset,    0};
+  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
+  for (uint32_t first = 0; first < p.sequences; first += per_dispatch) {
+    push.sequence_base = first;
+    stream_.dispatch(pipeline, bindings, bytes_of(push),
+                     {ceil_div(uint64_t{p.out_features} * p.w_row_stride, kFmmWorkgroup),
+                      std::min(per_dispatch, p.sequences - first), 1});
+  }
+  keep_alive({o.connector, o.w_shared, o.b_shared, o.weight, o.bias});
+}
+
+void VulkanBackend::inr_layer(const InrLayerParams& p, const InrLayerOperands& o) {
+  const uint32_t largest = validate_inr_layer(p, o, this, "vulkan");
+  const InrLayerTiling tiling = inr_layer_tiling(device_.caps());
+  const bool vec4_k = p.x_features % 4 == 0 && p.x_row_stride % 4 == 0 && p.w_row_stride % 4 == 0;
+  const auto& pipeline = device_.pipelines().get(kernels::inr_layer, {6, sizeof(InrLayerPushConstants)},
+                                                 inr_layer_constants(tiling, p, vec4_k));
+  const Tensor pieces = upload_pieces(p.pieces);
+  const auto& tau = slice_of(o.tau);
+  const engine::BufferBinding bindings[] = {{p.x_features > 0 ? slice_of(o.x) : tau, false},
+                                            {tau, false},
+                                            {slice_of(&pieces), false},
+                                            {slice_of(o.weight), false},
+                                            {slice_of(o.bias), false},
+                                            {slice_of(o.y), true}};
+  InrLayerPushConstants push{p.out_features, p.x_features,  1 + 2 * p.time_frequencies, p.x_row_stride,
+                             p.w_row_stride, p.y_row_stride, 0};
+  const uint32_t groups_x = ceil_div(largest, tiling.tile_m) *
+                            ceil_div(p.out_features, uint64_t{tiling.workgroup} * tiling.tile_n);
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
+  for (uint32_t first = 0; first < piece_count; first += per_dispatch) {
+    push.piece_base = first;
+    stream_.dispatch(pipeline, bindings, bytes_of(push), {groups_x, std::min(per_dispatch, piece_count - first), 1});
+  }
+  keep_alive({o.x, o.tau, o.weight, o.bias, o.y});
+}
+
+void VulkanBackend::inr_output(const InrOutputParams& p, const InrOutputOperands& o) {
+  const uint32_t largest = validate_inr_output(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::inr_output, {8, sizeof(InrOutputPushConstants)}, {});
+  const Tensor pieces = upload_pieces(p.pieces);
+  const auto& rotations = slice_of(o.rotations);
+  // Without contacts the binding gets the rotations buffer; the kernel writes no contact then.
+  const engine::BufferBinding bindings[] = {{slice_of(o.y), false},
+                                            {slice_of(o.tau), false},
+                                            {slice_of(&pieces), false},
+                                            {slice_of(o.key_rotations), false},
+                                            {slice_of(o.key_translations), false},
+                                            {rotations, true},
+                                            {slice_of(o.translations), true},
+                                            {p.contact_count > 0 ? slice_of(o.contacts) : rotations, true}};
+  InrOutputPushConstants push{p.joints, p.y_row_stride, p.contact_count, 0, p.blend_tau};
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
+  for (uint32_t first = 0; first < piece_count; first += per_dispatch) {
+    push.piece_base = first;
+    stream_.dispatch(pipeline, bindings, bytes_of(push),
+                     {ceil_div(largest, kOutputWorkgroup), std::min(per_dispatch, piece_count - first), 1});
+  }
+  keep_alive({o.y, o.tau, o.key_rotations, o.key_translations, o.rotations, o.translations, o.contacts});
 }
 
 void VulkanBackend::finish() { stream_.submit_and_wait(); }

@@ -20,6 +20,9 @@ class VulkanBackend final : public Backend {
   void write(const Tensor& tensor, std::span<const float> data) override;
   void read(const Tensor& tensor, std::span<float> data) override;
   void linear(const LinearParams& params, const LinearOperands& operands) override;
+  void fmm_synthesize(const FmmParams& params, const FmmOperands& operands) override;
+  void inr_layer(const InrLayerParams& params, const InrLayerOperands& operands) override;
+  void inr_output(const InrOutputParams& params, const InrOutputOperands& operands) override;
   void finish() override;
 
   // For tests and benchmarks: what the stream recorded and how a linear op would run.
@@ -28,6 +31,10 @@ class VulkanBackend final : public Backend {
   Context& context() { return context_; }
 
  private:
+  // The pieces as a device tensor of (sequence, first row, rows) words, kept alive by the stream.
+  Tensor upload_pieces(std::span<const InrPiece> pieces);
+  void keep_alive(std::initializer_list<const Tensor*> tensors);
+
   Context& context_;
   engine::Device& device_;
   VulkanBackendOptions options_;

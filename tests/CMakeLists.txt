@@ -15,6 +15,9 @@ toho_test(engine_test range_allocator_test.cpp hazard_tracker_test.cpp device_se
 toho_test(vulkan_engine_test context_test.cpp external_context_test.cpp buffer_arena_test.cpp command_stream_test.cpp validation_capture_test.cpp)
 toho_test(linear_test linear_parity_test.cpp cpu_backend_test.cpp linear_errors_test.cpp)
 toho_test(weights_test weights_format_test.cpp weights_hostile_test.cpp)
+toho_test(tau_test tau_schedule_test.cpp)
+toho_test(inbetween_test inbetween_test.cpp)
+target_compile_definitions(inbetween_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(weights_test PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(weights_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

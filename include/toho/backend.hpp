@@ -9,6 +9,7 @@
 #include <string>
 
 #include "toho/context.hpp"
+#include "toho/inr_ops.hpp"
 #include "toho/linear.hpp"
 #include "toho/tensor.hpp"
 
@@ -37,6 +38,9 @@ class Backend {
   virtual void read(const Tensor& tensor, std::span<float> data) = 0;
 
   virtual void linear(const LinearParams& params, const LinearOperands& operands) = 0;
+  virtual void fmm_synthesize(const FmmParams& params, const FmmOperands& operands) = 0;
+  virtual void inr_layer(const InrLayerParams& params, const InrLayerOperands& operands) = 0;
+  virtual void inr_output(const InrOutputParams& params, const InrOutputOperands& operands) = 0;
 
   // Runs everything recorded so far and waits for it.
   virtual void finish() = 0;

@@ -4,8 +4,12 @@
 #include "toho/context.hpp"
 #include "toho/device_caps.hpp"
 #include "toho/error.hpp"
+#include "toho/inbetween.hpp"
+#include "toho/inr_ops.hpp"
 #include "toho/linear.hpp"
+#include "toho/model.hpp"
 #include "toho/self_test.hpp"
+#include "toho/tau_schedule.hpp"
 #include "toho/tensor.hpp"
 
 namespace toho {

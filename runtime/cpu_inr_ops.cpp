@@ -1,0 +1,115 @@
+#include "runtime/cpu_inr_ops.hpp"
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "runtime/activation.hpp"
+#include "runtime/motion_math.hpp"
+
+namespace toho::runtime {
+namespace {
+
+using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using ConstView = Eigen::Map<const RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
+using View = Eigen::Map<RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
+
+}  // namespace
+
+void cpu_fmm_synthesize(const FmmParams& p, const float* connector, const float* w_shared, const float* b_shared,
+                        float* weight, float* bias, int threads) {
+  const ConstView shared(w_shared, p.out_features, p.in_features, Eigen::OuterStride<>(p.in_features));
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int64_t s = 0; s < int64_t{p.sequences}; ++s) {
+    const float* row = connector + s * p.connector_stride;
+    const ConstView a(row + p.a_offset, p.out_features, p.rank, Eigen::OuterStride<>(p.rank));
+    const ConstView b(row + p.b_offset, p.rank, p.in_features, Eigen::OuterStride<>(p.in_features));
+    RowMajor modulation = a * b;
+    float* w = weight + s * uint64_t{p.out_features} * p.w_row_stride;
+    for (uint32_t o = 0; o < p.out_features; ++o) {
+      for (uint32_t i = 0; i < p.w_row_stride; ++i) {
+        w[o * p.w_row_stride + i] =
+            i < p.in_features ? shared(o, i) * (2.0f * activate(Activation::sigmoid, modulation(o, i))) : 0.0f;
+      }
+      bias[s * p.out_features + o] = b_shared[o] + row[p.db_offset + o];
+    }
+  }
+}
+
+void cpu_inr_layer(const InrLayerParams& p, const float* x, const float* tau, const float* weight, const float* bias,
+                   float* y, int threads) {
+  const uint32_t g = 1 + 2 * p.time_frequencies;
+#pragma omp parallel num_threads(threads)
+  {
+    RowMajor gamma;
+#pragma omp for schedule(dynamic)
+    for (int64_t i = 0; i < static_cast<int64_t>(p.pieces.size()); ++i) {
+      const InrPiece& piece = p.pieces[static_cast<size_t>(i)];
+      const float* w = weight + uint64_t{piece.sequence} * p.out_features * p.w_row_stride;
+      const float* b = bias + uint64_t{piece.sequence} * p.out_features;
+      View out(y + uint64_t{piece.first_row} * p.y_row_stride, piece.rows, p.out_features,
+               Eigen::OuterStride<>(p.y_row_stride));
+      // Y = X · Wx^T + Γ · Wγ^T: γ(τ) is a small matrix of its own, the concatenation is never built.
+      gamma.resize(piece.rows, g);
+      for (uint32_t r = 0; r < piece.rows; ++r) {
+        for (uint32_t f = 0; f < g; ++f) gamma(r, f) = time_feature(f, tau[piece.first_row + r]);
+      }
+      const ConstView w_gamma(w + p.x_features, p.out_features, g, Eigen::OuterStride<>(p.w_row_stride));
+      out.noalias() = gamma * w_gamma.transpose();
+      if (p.x_features > 0) {
+        const ConstView xs(x + uint64_t{piece.first_row} * p.x_row_stride, piece.rows, p.x_features,
+                           Eigen::OuterStride<>(p.x_row_stride));
+        const ConstView w_x(w, p.out_features, p.x_features, Eigen::OuterStride<>(p.w_row_stride));
+        out.noalias() += xs * w_x.transpose();
+      }
+      for (uint32_t r = 0; r < piece.rows; ++r) {
+        for (uint32_t c = 0; c < p.out_features; ++c) out(r, c) = activate(p.activation, out(r, c) + b[c]);
+      }
+    }
+  }
+}
+
+void cpu_inr_output(const InrOutputParams& p, const float* y, const float* tau, const float* key_rotations,
+                    const float* key_translations, float* rotations, float* translations, float* contacts,
+                    int threads) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic)
+  for (int64_t i = 0; i < static_cast<int64_t>(p.pieces.size()); ++i) {
+    const InrPiece& piece = p.pieces[static_cast<size_t>(i)];
+    for (uint32_t local = 0; local < piece.rows; ++local) {
+      const uint64_t row = uint64_t{piece.first_row} + local;
+      const float t = tau[row];
+      const float* yr = y + row * p.y_row_stride;
+      float s = 1.0f;
+      uint32_t key = 0;
+      if (t < p.blend_tau) {
+        s = smoothstep01(t / p.blend_tau);
+      } else if (t > 1.0f - p.blend_tau) {
+        s = smoothstep01((1.0f - t) / p.blend_tau);
+        key = 1;
+      }
+      const float* key_r = key_rotations + (uint64_t{piece.sequence} * 2 + key) * p.joints * 9;
+      for (uint32_t j = 0; j < p.joints; ++j) {
+        Rotation r = rotation_from_6d(yr + 6 * j);
+        Rotation keyed;
+        std::copy_n(key_r + 9 * j, 9, keyed.begin());
+        if (s == 0.0f) {
+          r = keyed;
+        } else if (s < 1.0f) {
+          r = rotation_from_quaternion(slerp(quaternion_from_rotation(keyed), quaternion_from_rotation(r), s));
+        }
+        std::copy(r.begin(), r.end(), rotations + (row * p.joints + j) * 9);
+      }
+      const float* t1 = key_translations + uint64_t{piece.sequence} * 6;
+      const float* tT = t1 + 3;
+      const float* t_off = yr + 6 * p.joints;
+      for (uint32_t c = 0; c < 3; ++c) {
+        float v = (1.0f - t) * t1[c] + t * tT[c] + t_off[c];
+        const float keyed = key == 0 ? t1[c] : tT[c];
+        if (s < 1.0f) v = keyed + s * (v - keyed);
+        translations[row * 3 + c] = v;
+      }
+      for (uint32_t c = 0; c < p.contact_count; ++c) contacts[row * p.contact_count + c] = t_off[3 + c];
+    }
+  }
+}
+
+}  // namespace toho::runtime
