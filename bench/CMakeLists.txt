@@ -2,3 +2,7 @@ add_executable(linear_bench linear_bench.cpp fma_peak.cpp ${PROJECT_SOURCE_DIR}/
 target_include_directories(linear_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(linear_bench PRIVATE toho toho_kernels Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
 target_compile_options(linear_bench PRIVATE ${TOHO_WARNINGS} ${TOHO_ARCH_FLAGS} -Wno-maybe-uninitialized)
+
+add_executable(inbetween_bench inbetween_bench.cpp)
+target_link_libraries(inbetween_bench PRIVATE toho nlohmann_json::nlohmann_json)
+target_compile_options(inbetween_bench PRIVATE ${TOHO_WARNINGS})
