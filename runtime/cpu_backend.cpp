@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "runtime/activation.hpp"
@@ -130,6 +131,8 @@ class CpuBackend final : public Backend {
   }
 
   void finish() override {}
+
+  uint64_t max_op_tensor_bytes() const override { return std::numeric_limits<uint64_t>::max(); }
 
  private:
   // y = act(product + bias (+ residual)) (+ residual), rows [row_begin, row_end) of item b.

@@ -63,15 +63,22 @@ struct Inbetweener::Weights {
   std::vector<InrLayerWeights> layers;  // l1..lL, then the output layer
 };
 
+// Sequences [first, first + count) synthesized together: every tensor of a group fits one op.
+struct SequenceGroup {
+  uint32_t first = 0, count = 0;
+  std::vector<Tensor> weight, bias;  // per INR layer: count x out x w_row_stride, count x out
+  Tensor key_rotations, key_translations;
+};
+
 struct Motion::State {
   Backend* backend = nullptr;
   std::shared_ptr<const Inbetweener::Weights> weights;
   uint32_t sequences = 0;
-  std::vector<Tensor> weight, bias;  // per INR layer: sequences x out x w_row_stride, sequences x out
-  Tensor key_rotations, key_translations;
+  std::vector<SequenceGroup> groups;
 };
 
-Inbetweener::Inbetweener(Backend& backend, const Model& model) : backend_(backend) {
+Inbetweener::Inbetweener(Backend& backend, const Model& model, uint32_t max_group_sequences)
+    : backend_(backend), max_group_sequences_(max_group_sequences) {
   auto w = std::make_shared<Weights>();
   const ModelManifest& m = model.manifest;
   w->manifest = m;
@@ -180,44 +187,66 @@ Motion Inbetweener::synthesize(std::span<const SegmentKeyframes> segments, Inbet
     }
   }
 
-  PhaseTimer timer(backend_, profile);
-  Tensor input = upload(backend_, x_h);
-  Tensor h = backend_.create_tensor(uint64_t{sequences} * hh), h_next = backend_.create_tensor(uint64_t{sequences} * hh);
-  LinearParams p;
-  p.rows = sequences, p.in_features = in_h, p.out_features = hh, p.activation = Activation::relu;
-  backend_.linear(p, {&input, &weights_->fc0_weight, &weights_->fc0_bias, nullptr, &h});
-  for (size_t i = 0; i < weights_->res_weight.size(); ++i) {
-    // h = h + alpha * ReLU(res(h))
-    LinearParams r = p;
-    r.in_features = hh;
-    r.residual = ResidualMode::after_activation;
-    r.residual_scale = weights_->res_alpha[i];
-    backend_.linear(r, {&h, &weights_->res_weight[i], &weights_->res_bias[i], &h, &h_next});
-    std::swap(h, h_next);
-  }
+  // As many sequences per group as keep its largest tensor within one op's binding limit.
   const auto connector_size = static_cast<uint32_t>(m.connector_size());
-  Tensor connector = backend_.create_tensor(uint64_t{sequences} * connector_size);
-  LinearParams c = p;
-  c.in_features = hh, c.out_features = connector_size, c.activation = Activation::none;
-  backend_.linear(c, {&h, &weights_->connector_weight, &weights_->connector_bias, nullptr, &connector});
-  timer.end(&InbetweenProfile::hypernetwork_seconds);
+  uint64_t bytes_per_sequence = 4ull * std::max<uint64_t>(connector_size, in_h);
+  for (const auto& layer : weights_->layers) {
+    bytes_per_sequence = std::max<uint64_t>(bytes_per_sequence, 4ull * layer.out * layer.w_row_stride);
+  }
+  const uint64_t limit = std::min<uint64_t>(backend_.max_op_tensor_bytes(), 1ull << 40);
+  if (bytes_per_sequence > limit) {
+    throw Error("inbetweener: one sequence's synthesized weights take " + std::to_string(bytes_per_sequence) +
+                " bytes, over the backend's limit of " + std::to_string(limit) + " per tensor");
+  }
+  auto group_size = static_cast<uint32_t>(std::min<uint64_t>(sequences, limit / bytes_per_sequence));
+  if (max_group_sequences_ > 0) group_size = std::min(group_size, max_group_sequences_);
 
   auto state = std::make_shared<Motion::State>();
   state->backend = &backend_;
   state->weights = weights_;
   state->sequences = sequences;
-  for (const auto& layer : weights_->layers) {
-    Tensor weight = backend_.create_tensor(uint64_t{sequences} * layer.out * layer.w_row_stride);
-    Tensor bias = backend_.create_tensor(uint64_t{sequences} * layer.out);
-    const FmmParams f{sequences,      layer.out,      layer.in,       layer.w_row_stride, m.fmm_rank,
-                      connector_size, layer.a_offset, layer.b_offset, layer.db_offset};
-    backend_.fmm_synthesize(f, {&connector, &layer.w_shared, &layer.b_shared, &weight, &bias});
-    state->weight.push_back(std::move(weight));
-    state->bias.push_back(std::move(bias));
+  PhaseTimer timer(backend_, profile);
+  for (uint32_t first = 0; first < sequences; first += group_size) {
+    SequenceGroup group;
+    group.first = first;
+    group.count = std::min(group_size, sequences - first);
+    const uint32_t n = group.count;
+    Tensor input = upload(backend_, std::span<const float>(x_h).subspan(uint64_t{first} * in_h, uint64_t{n} * in_h));
+    Tensor h = backend_.create_tensor(uint64_t{n} * hh), h_next = backend_.create_tensor(uint64_t{n} * hh);
+    LinearParams p;
+    p.rows = n, p.in_features = in_h, p.out_features = hh, p.activation = Activation::relu;
+    backend_.linear(p, {&input, &weights_->fc0_weight, &weights_->fc0_bias, nullptr, &h});
+    for (size_t i = 0; i < weights_->res_weight.size(); ++i) {
+      // h = h + alpha * ReLU(res(h))
+      LinearParams r = p;
+      r.in_features = hh;
+      r.residual = ResidualMode::after_activation;
+      r.residual_scale = weights_->res_alpha[i];
+      backend_.linear(r, {&h, &weights_->res_weight[i], &weights_->res_bias[i], &h, &h_next});
+      std::swap(h, h_next);
+    }
+    Tensor connector = backend_.create_tensor(uint64_t{n} * connector_size);
+    LinearParams c = p;
+    c.in_features = hh, c.out_features = connector_size, c.activation = Activation::none;
+    backend_.linear(c, {&h, &weights_->connector_weight, &weights_->connector_bias, nullptr, &connector});
+    timer.end(&InbetweenProfile::hypernetwork_seconds);
+
+    for (const auto& layer : weights_->layers) {
+      Tensor weight = backend_.create_tensor(uint64_t{n} * layer.out * layer.w_row_stride);
+      Tensor bias = backend_.create_tensor(uint64_t{n} * layer.out);
+      const FmmParams f{n,              layer.out,      layer.in,       layer.w_row_stride, m.fmm_rank,
+                        connector_size, layer.a_offset, layer.b_offset, layer.db_offset};
+      backend_.fmm_synthesize(f, {&connector, &layer.w_shared, &layer.b_shared, &weight, &bias});
+      group.weight.push_back(std::move(weight));
+      group.bias.push_back(std::move(bias));
+    }
+    const uint64_t rotations_per_sequence = 2ull * joints * 9;
+    group.key_rotations = upload(backend_, std::span<const float>(key_rotations)
+                                               .subspan(first * rotations_per_sequence, n * rotations_per_sequence));
+    group.key_translations = upload(backend_, std::span<const float>(key_translations).subspan(first * 6ull, n * 6ull));
+    timer.end(&InbetweenProfile::synthesis_seconds);
+    state->groups.push_back(std::move(group));
   }
-  state->key_rotations = upload(backend_, key_rotations);
-  state->key_translations = upload(backend_, key_translations);
-  timer.end(&InbetweenProfile::synthesis_seconds);
   return Motion(std::move(state));
 }
 
@@ -225,17 +254,21 @@ Motion::Motion(std::shared_ptr<const State> state) : state_(std::move(state)) {}
 
 size_t Motion::sequences() const { return state_->sequences; }
 
-size_t Motion::layers() const { return state_->weight.size(); }
+size_t Motion::layers() const { return state_->weights->layers.size(); }
 
 SynthesizedLayer Motion::synthesized_layer(size_t layer) const {
   if (layer >= layers()) {
     throw Error("motion: layer " + std::to_string(layer) + " of " + std::to_string(layers()));
   }
   const InrLayerWeights& w = state_->weights->layers[layer];
-  SynthesizedLayer out{w.out, w.in, w.w_row_stride, std::vector<float>(state_->weight[layer].size()),
-                       std::vector<float>(state_->bias[layer].size())};
-  state_->backend->read(state_->weight[layer], out.weight);
-  state_->backend->read(state_->bias[layer], out.bias);
+  SynthesizedLayer out{w.out, w.in, w.w_row_stride, {}, {}};
+  for (const auto& group : state_->groups) {
+    std::vector<float> weight(group.weight[layer].size()), bias(group.bias[layer].size());
+    state_->backend->read(group.weight[layer], weight);
+    state_->backend->read(group.bias[layer], bias);
+    out.weight.insert(out.weight.end(), weight.begin(), weight.end());
+    out.bias.insert(out.bias.end(), bias.begin(), bias.end());
+  }
   return out;
 }
 
@@ -268,15 +301,19 @@ void Motion::evaluate(std::span<const std::vector<float>> taus, uint32_t chunk_f
       host_translations(uint64_t{capacity} * 3), host_contacts(uint64_t{capacity} * contacts);
 
   size_t sequence = 0, position = 0;  // the next frame to place into a chunk
+  size_t group_index = 0;
   uint64_t first_frame = 0;
   while (first_frame < total) {
+    // A chunk takes frames of one group only: the ops bind that group's weights.
+    while (sequence >= st.groups[group_index].first + st.groups[group_index].count) ++group_index;
+    const SequenceGroup& group = st.groups[group_index];
     std::vector<InrPiece> pieces;
     uint32_t rows = 0;
-    while (rows < capacity && sequence < taus.size()) {
+    while (rows < capacity && sequence < group.first + group.count) {
       const auto& t = taus[sequence];
       const auto take = static_cast<uint32_t>(std::min<uint64_t>(capacity - rows, t.size() - position));
       if (take > 0) {
-        pieces.push_back({static_cast<uint32_t>(sequence), rows, take});
+        pieces.push_back({static_cast<uint32_t>(sequence - group.first), rows, take});
         std::copy_n(t.begin() + static_cast<std::ptrdiff_t>(position), take, host_tau.begin() + rows);
         rows += take;
         position += take;
@@ -294,7 +331,7 @@ void Motion::evaluate(std::span<const std::vector<float>> taus, uint32_t chunk_f
       InrLayerParams p;
       p.pieces = pieces;
       p.rows = rows;
-      p.sequences = st.sequences;
+      p.sequences = group.count;
       p.out_features = layers[l].out;
       p.x_features = l == 0 ? 0 : m.inr_width;
       p.time_frequencies = m.time_frequencies;
@@ -302,7 +339,7 @@ void Motion::evaluate(std::span<const std::vector<float>> taus, uint32_t chunk_f
       p.w_row_stride = layers[l].w_row_stride;
       p.y_row_stride = output_layer ? y_stride : width_stride;
       p.activation = output_layer ? Activation::none : Activation::relu;
-      backend.inr_layer(p, {x, &tau, &st.weight[l], &st.bias[l], target});
+      backend.inr_layer(p, {x, &tau, &group.weight[l], &group.bias[l], target});
       x = target;
       out = target == &act_a ? &act_b : &act_a;
     }
@@ -310,12 +347,12 @@ void Motion::evaluate(std::span<const std::vector<float>> taus, uint32_t chunk_f
     InrOutputParams o;
     o.pieces = pieces;
     o.rows = rows;
-    o.sequences = st.sequences;
+    o.sequences = group.count;
     o.joints = joints;
     o.y_row_stride = y_stride;
     o.contact_count = contacts;
     o.blend_tau = static_cast<float>(m.blend_tau);
-    backend.inr_output(o, {&y, &tau, &st.key_rotations, &st.key_translations, &rotations, &translations,
+    backend.inr_output(o, {&y, &tau, &group.key_rotations, &group.key_translations, &rotations, &translations,
                            contacts > 0 ? &contact_logits : nullptr});
     const std::span<float> rot(host_rotations.data(), uint64_t{rows} * joints * 9);
     const std::span<float> trans(host_translations.data(), uint64_t{rows} * 3);

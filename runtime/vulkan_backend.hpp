@@ -24,6 +24,7 @@ class VulkanBackend final : public Backend {
   void inr_layer(const InrLayerParams& params, const InrLayerOperands& operands) override;
   void inr_output(const InrOutputParams& params, const InrOutputOperands& operands) override;
   void finish() override;
+  uint64_t max_op_tensor_bytes() const override { return device_.caps().max_storage_buffer_range; }
 
   // For tests and benchmarks: what the stream recorded and how a linear op would run.
   const engine::CommandStream& stream() const { return stream_; }

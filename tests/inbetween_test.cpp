@@ -218,6 +218,26 @@ TEST_P(InbetweenTest, RaggedBatchEqualsItsSequencesOneByOne) {
   }
 }
 
+TEST_P(InbetweenTest, SequenceGroupsGiveTheSameMotion) {
+  // Large batches are synthesized in groups that fit one op (128 MiB bindings on lavapipe);
+  // groups of 2 here, with chunks that also cut across sequences.
+  const Model model = well_conditioned(model_);
+  Inbetweener whole(*backend_, model), grouped(*backend_, model, 2);
+  const auto segments = random_segments(5, 55, 13);
+  const std::vector<std::vector<float>> taus = {tau_uniform(9), {0.2f}, tau_uniform(30), tau_uniform(4), tau_uniform(17)};
+  const Motion a = whole.synthesize(segments), b = grouped.synthesize(segments);
+  MotionFrames fa = a.evaluate(taus), fb;
+  fb.rotations.resize(fa.rotations.size());
+  fb.translations.resize(fa.translations.size());
+  b.evaluate(taus, 7, [&](uint64_t first, uint64_t, auto rot, auto trans, auto) {
+    std::copy(rot.begin(), rot.end(), fb.rotations.begin() + static_cast<std::ptrdiff_t>(first * 495));
+    std::copy(trans.begin(), trans.end(), fb.translations.begin() + static_cast<std::ptrdiff_t>(first * 3));
+  });
+  expect_close(fb.rotations, fa.rotations, 1e-6f, 1e-5f, "rotations");
+  expect_close(fb.translations, fa.translations, 1e-6f, 1e-5f, "translations");
+  EXPECT_EQ(b.synthesized_layer(2).bias.size(), a.synthesized_layer(2).bias.size());
+}
+
 TEST_P(InbetweenTest, BadInputsAreNamed) {
   Inbetweener inbetweener(*backend_, model_);
   auto expect_error = [](const std::function<void()>& call, const std::string& fragment) {

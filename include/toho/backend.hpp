@@ -44,6 +44,10 @@ class Backend {
 
   // Runs everything recorded so far and waits for it.
   virtual void finish() = 0;
+
+  // The largest tensor, in bytes, one op may take (Vulkan: maxStorageBufferRange, 128 MiB on
+  // lavapipe). Callers with more data split it, as the inbetweener groups its sequences.
+  virtual uint64_t max_op_tensor_bytes() const = 0;
 };
 
 struct CpuBackendOptions {

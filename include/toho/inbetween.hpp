@@ -41,8 +41,10 @@ class Motion;
 class Inbetweener {
  public:
   // Uploads the hypernetwork (its input Norm folded into fc0) and the shared INR weights.
-  // The backend must outlive the Inbetweener and every Motion made by it.
-  Inbetweener(Backend& backend, const Model& model);
+  // The backend must outlive the Inbetweener and every Motion made by it. Sequences are
+  // synthesized in groups whose tensors fit one op (Backend::max_op_tensor_bytes);
+  // `max_group_sequences` > 0 caps a group further (tests use it).
+  Inbetweener(Backend& backend, const Model& model, uint32_t max_group_sequences = 0);
   ~Inbetweener();
 
   // One hypernetwork pass and FMM synthesis for every segment.
@@ -54,6 +56,7 @@ class Inbetweener {
   friend class Motion;
   struct Weights;
   Backend& backend_;
+  uint32_t max_group_sequences_;
   std::shared_ptr<const Weights> weights_;
 };
 
