@@ -58,6 +58,7 @@ add_library(toho
   runtime/linear_check.cpp
   runtime/cpu_backend.cpp
   runtime/cpu_inr_ops.cpp
+  runtime/host_buffer_pool.cpp
   runtime/inr_validation.cpp
   runtime/inr_plan.cpp
   runtime/vulkan_backend.cpp

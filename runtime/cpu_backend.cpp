@@ -10,6 +10,7 @@
 
 #include "runtime/activation.hpp"
 #include "runtime/cpu_inr_ops.hpp"
+#include "runtime/host_buffer_pool.hpp"
 #include "runtime/inr_validation.hpp"
 #include "runtime/linear_validation.hpp"
 #include "runtime/tensor_storage.hpp"
@@ -25,33 +26,43 @@ using MatrixView = Eigen::Map<RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
 
 class CpuTensorStorage final : public TensorStorage {
  public:
-  CpuTensorStorage(const void* owner, size_t elements) : TensorStorage(owner, elements), data(elements, 0.0f) {}
-  std::vector<float> data;
+  CpuTensorStorage(const void* owner, size_t elements, std::shared_ptr<HostBufferPool> pool)
+      : TensorStorage(owner, elements), pool_(std::move(pool)), buffer_(pool_->take(elements)) {}
+  ~CpuTensorStorage() override { pool_->give(std::move(buffer_), elements()); }
+  float* data() const { return buffer_.get(); }
+
+ private:
+  std::shared_ptr<HostBufferPool> pool_;  // shared: a tensor may outlive its backend
+  std::unique_ptr<float[]> buffer_;
 };
+
+// Released buffers kept for reuse, up to this many bytes (see host_buffer_pool.hpp).
+constexpr size_t kMaxCachedHostBytes = 4ull << 30;
 
 Eigen::Index idx(uint64_t value) { return static_cast<Eigen::Index>(value); }
 
 class CpuBackend final : public Backend {
  public:
   explicit CpuBackend(const CpuBackendOptions& options)
-      : threads_(options.threads > 0 ? options.threads : omp_get_max_threads()) {}
+      : threads_(options.threads > 0 ? options.threads : omp_get_max_threads()),
+        pool_(std::make_shared<HostBufferPool>(kMaxCachedHostBytes)) {}
 
   BackendKind kind() const override { return BackendKind::cpu; }
   std::string name() const override { return "cpu (Eigen, " + std::to_string(threads_) + " threads)"; }
 
   Tensor create_tensor(size_t elements) override {
     if (elements == 0) throw Error("cpu backend: cannot create a tensor of 0 elements");
-    return Tensor(std::make_shared<CpuTensorStorage>(this, elements));
+    return Tensor(std::make_shared<CpuTensorStorage>(this, elements, pool_));
   }
 
   void write(const Tensor& tensor, std::span<const float> data) override {
     auto& storage = static_cast<CpuTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "cpu", "write"));
-    std::copy(data.begin(), data.end(), storage.data.begin());
+    std::copy(data.begin(), data.end(), storage.data());
   }
 
   void read(const Tensor& tensor, std::span<float> data) override {
     const auto& storage = static_cast<CpuTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "cpu", "read"));
-    std::copy_n(storage.data.begin(), data.size(), data.begin());
+    std::copy_n(storage.data(), data.size(), data.begin());
   }
 
   void linear(const LinearParams& requested, const LinearOperands& ops) override {
@@ -156,9 +167,10 @@ class CpuBackend final : public Backend {
     }
   }
 
-  float* data_of(const Tensor& tensor) const { return static_cast<CpuTensorStorage&>(*tensor.storage()).data.data(); }
+  float* data_of(const Tensor& tensor) const { return static_cast<CpuTensorStorage&>(*tensor.storage()).data(); }
 
   int threads_;
+  std::shared_ptr<HostBufferPool> pool_;
 };
 
 }  // namespace

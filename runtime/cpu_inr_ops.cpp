@@ -18,19 +18,24 @@ using View = Eigen::Map<RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
 void cpu_fmm_synthesize(const FmmParams& p, const float* connector, const float* w_shared, const float* b_shared,
                         float* weight, float* bias, int threads) {
   const ConstView shared(w_shared, p.out_features, p.in_features, Eigen::OuterStride<>(p.in_features));
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (int64_t s = 0; s < int64_t{p.sequences}; ++s) {
-    const float* row = connector + s * p.connector_stride;
-    const ConstView a(row + p.a_offset, p.out_features, p.rank, Eigen::OuterStride<>(p.rank));
-    const ConstView b(row + p.b_offset, p.rank, p.in_features, Eigen::OuterStride<>(p.in_features));
-    RowMajor modulation = a * b;
-    float* w = weight + s * uint64_t{p.out_features} * p.w_row_stride;
-    for (uint32_t o = 0; o < p.out_features; ++o) {
-      for (uint32_t i = 0; i < p.w_row_stride; ++i) {
-        w[o * p.w_row_stride + i] =
-            i < p.in_features ? shared(o, i) * (2.0f * activate(Activation::sigmoid, modulation(o, i))) : 0.0f;
-      }
-      bias[s * p.out_features + o] = b_shared[o] + row[p.db_offset + o];
+#pragma omp parallel num_threads(threads)
+  {
+    RowMajor modulation;
+#pragma omp for schedule(static)
+    for (int64_t s = 0; s < int64_t{p.sequences}; ++s) {
+      const float* row = connector + s * p.connector_stride;
+      const ConstView a(row + p.a_offset, p.out_features, p.rank, Eigen::OuterStride<>(p.rank));
+      const ConstView b(row + p.b_offset, p.rank, p.in_features, Eigen::OuterStride<>(p.in_features));
+      modulation.noalias() = a * b;
+      // 2 * sigmoid(m) = 2 / (1 + e^-m) as one vectorized array expression: 312M of these per
+      // 1024 paper-size sequences made the scalar loop the cpu backend's slowest phase. It stays
+      // finite for every m (e^-m overflowing to inf gives 0) and agrees with the kernel's
+      // branch form to rounding.
+      View w(weight + s * uint64_t{p.out_features} * p.w_row_stride, p.out_features, p.w_row_stride,
+             Eigen::OuterStride<>(p.w_row_stride));
+      w.leftCols(p.in_features).array() = shared.array() * (2.0f / (1.0f + (-modulation.array()).exp()));
+      w.rightCols(p.w_row_stride - p.in_features).setZero();
+      for (uint32_t o = 0; o < p.out_features; ++o) bias[s * p.out_features + o] = b_shared[o] + row[p.db_offset + o];
     }
   }
 }
