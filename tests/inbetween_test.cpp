@@ -5,6 +5,7 @@
 
 #include "engine/device.hpp"
 #include "runtime/motion_math.hpp"
+#include "tests/expect_error.hpp"
 #include "tests/vulkan_fixture.hpp"
 #include "weights_format/safetensors.hpp"
 
@@ -240,14 +241,7 @@ TEST_P(InbetweenTest, SequenceGroupsGiveTheSameMotion) {
 
 TEST_P(InbetweenTest, BadInputsAreNamed) {
   Inbetweener inbetweener(*backend_, model_);
-  auto expect_error = [](const std::function<void()>& call, const std::string& fragment) {
-    try {
-      call();
-      ADD_FAILURE() << "no error, expected \"" << fragment << "\"";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-    }
-  };
+  const auto expect_error = expect_error_containing;
   auto segments = random_segments(2, 55, 7);
   expect_error([&] { inbetweener.synthesize({}); }, "no segments");
   segments[1].end_pose.pop_back();

@@ -3,19 +3,11 @@
 #include <functional>
 
 #include "runtime/vulkan_backend.hpp"
+#include "tests/expect_error.hpp"
 #include "tests/vulkan_fixture.hpp"
 
 namespace toho::testing {
 namespace {
-
-void expect_error_containing(const std::function<void()>& call, const std::string& fragment) {
-  try {
-    call();
-    ADD_FAILURE() << "no error; expected one containing \"" << fragment << "\"";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << "message: " << e.what();
-  }
-}
 
 TEST(LinearLayout, RejectsBadParameters) {
   LinearParams p;

@@ -10,19 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "tests/expect_error.hpp"
 #include "toho/error.hpp"
 
 namespace toho {
 namespace {
 
-void expect_error_containing(const std::function<void()>& call, const std::string& fragment) {
-  try {
-    call();
-    ADD_FAILURE() << "no error; expected one containing \"" << fragment << "\"";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << "message: " << e.what();
-  }
-}
+using toho::testing::expect_error_containing;
 
 void expect_spec_error(const std::string& spec, const std::string& fragment) {
   SCOPED_TRACE("spec: " + spec);

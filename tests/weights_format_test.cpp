@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "tests/expect_error.hpp"
 #include "toho/error.hpp"
 #include "toho/model.hpp"
 #include "weights_format/model_layout.hpp"
@@ -35,14 +36,7 @@ ModelManifest tiny_manifest() {
   return m;
 }
 
-void expect_error_containing(const std::function<void()>& call, const std::string& fragment) {
-  try {
-    call();
-    ADD_FAILURE() << "no error; expected one containing \"" << fragment << "\"";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << "message: " << e.what();
-  }
-}
+using toho::testing::expect_error_containing;
 
 TEST(DType, HalfPrecisionKnownValues) {
   EXPECT_EQ(weights::f16_to_f32(0x3c00), 1.0f);
