@@ -21,7 +21,10 @@ Model.inbetween_motion calls them:
 "inr_baddbmm" also times the same INR written with torch.baddbmm and an in-place ReLU (a
 variant a PyTorch user might write; checked against the reference, not part of "total").
 
-Prints ONE JSON object on stdout (progress goes to stderr). If the whole batch would not fit in
+Prints ONE JSON object on stdout (progress goes to stderr). Each result also says how much CPU
+other processes took meanwhile ("cpu_per_pass", "other_processes_share", "contended"): on a
+shared 2-core machine a concurrent build doubles the times, and small batches suffer most
+(OpenMP and OpenBLAS-pthread threads spin and lose their time slices). If the whole batch would not fit in
 memory (estimate against --memory-budget-gb, default 70% of MemAvailable), synthesis, INR and
 output run in chunks of sequences and the result says "chunked": true. Without torch it prints
 {"skipped": "python3-torch not installed"} and exits 77.
@@ -42,6 +45,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # a margin.
 POST_BYTES_PER_JOINT_FRAME = 400
 F32 = 4
+CONTENDED_SHARE = 0.1
 
 
 def parse_list(text):
@@ -371,6 +375,11 @@ def bench_cell(M, torch, model, sizes, keyframes_all, batch, frames, args, budge
                          "other_processes_cpu_seconds": round(cpu[3] / args.repeats, 3),
                          "steal_seconds": round(cpu[4] / args.repeats, 3)},
     }
+    # Share of the machine's busy CPU time that other processes took during the timed passes;
+    # above CONTENDED_SHARE the timings are not those of an idle machine.
+    busy = cpu[0] + cpu[1] + cpu[3]
+    result["other_processes_share"] = round(cpu[3] / busy, 3) if busy > 0 else 0.0
+    result["contended"] = result["other_processes_share"] > CONTENDED_SHARE
     if variant:
         result["inr_baddbmm"] = {"seconds": best_v,
                                  "gflops": frames_total * sizes.inr_flops_per_frame / best_v / 1e9,
@@ -422,6 +431,7 @@ def main(argv):
         "model": sizes.manifest_json(),
         "results": results,
         "chunked": any(r["chunked"] for r in results),
+        "contended": any(r["contended"] for r in results),
         "inr_flops_per_frame": sizes.inr_flops_per_frame,
         "hypernetwork_flops_per_sequence": sizes.hyper_flops_per_sequence,
         "repeats": args.repeats,

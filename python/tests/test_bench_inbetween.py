@@ -66,6 +66,8 @@ class Bench(unittest.TestCase):
             self.assertAlmostEqual(c["frames_per_second"], c["batch"] * c["frames"] / sec["total"], delta=1e-6)
             self.assertAlmostEqual(c["inr_gflops"], c["batch"] * c["frames"] * flops / sec["inr"] / 1e9, delta=1e-9)
             self.assertLess(c["inr_baddbmm"]["max_abs_diff_vs_reference"], 1e-4)
+            self.assertIsInstance(c["contended"], bool)
+            self.assertGreaterEqual(c["other_processes_share"], 0.0)
 
     def test_pass_matches_inbetween_motion(self):
         model = M.Model.load(MODEL)
