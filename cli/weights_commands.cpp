@@ -39,14 +39,7 @@ StorageType parse_storage(const std::string& text, const char* command) {
   throw UsageError(std::string(command) + ": --dtype must be f32, f16 or bf16, not '" + text + "'");
 }
 
-const char* storage_name(StorageType storage) {
-  switch (storage) {
-    case StorageType::f32: return "F32";
-    case StorageType::f16: return "F16";
-    case StorageType::bf16: return "BF16";
-  }
-  return "?";
-}
+const char* storage_name(StorageType storage) { return weights::dtype_name(weights::file_dtype(storage)); }
 
 }  // namespace
 

@@ -25,7 +25,6 @@ class Instance {
   Instance& operator=(const Instance&) = delete;
 
   VkInstance handle() const { return instance_; }
-  bool validation_enabled() const { return messenger_ != VK_NULL_HANDLE; }
   std::vector<VkPhysicalDevice> physical_devices() const;
 
  private:

@@ -13,18 +13,6 @@ namespace {
 
 [[noreturn]] void fail(std::string_view op, const std::string& what) { throw Error(std::string(op) + ": " + what); }
 
-void check(std::string_view op, const Tensor* tensor, const char* name, uint64_t needed, const void* backend,
-           std::string_view backend_name) {
-  if (tensor == nullptr || !tensor->valid()) fail(op, std::string("operand '") + name + "' is missing");
-  if (tensor->storage()->owner() != backend) {
-    fail(op, std::string("operand '") + name + "' was not created by this " + std::string(backend_name) + " backend");
-  }
-  if (tensor->size() < needed) {
-    fail(op, std::string("operand '") + name + "' has " + std::to_string(tensor->size()) + " elements, needs " +
-                 std::to_string(needed));
-  }
-}
-
 void check_32bit(std::string_view op, uint64_t elements, const char* name) {
   if (elements > std::numeric_limits<uint32_t>::max()) {
     fail(op, std::string(name) + " needs " + std::to_string(elements) + " elements, over the 2^32-1 limit");
@@ -69,11 +57,11 @@ void validate_fmm(const FmmParams& p, const FmmOperands& o, const void* backend,
   const uint64_t connector = uint64_t{p.sequences} * p.connector_stride;
   check_32bit(op, weight, "weight");
   check_32bit(op, connector, "connector");
-  check(op, o.connector, "connector", connector, backend, name);
-  check(op, o.w_shared, "w_shared", uint64_t{p.out_features} * p.in_features, backend, name);
-  check(op, o.b_shared, "b_shared", p.out_features, backend, name);
-  check(op, o.weight, "weight", weight, backend, name);
-  check(op, o.bias, "bias", uint64_t{p.sequences} * p.out_features, backend, name);
+  check_operand(op, o.connector, "connector", connector, backend, name);
+  check_operand(op, o.w_shared, "w_shared", uint64_t{p.out_features} * p.in_features, backend, name);
+  check_operand(op, o.b_shared, "b_shared", p.out_features, backend, name);
+  check_operand(op, o.weight, "weight", weight, backend, name);
+  check_operand(op, o.bias, "bias", uint64_t{p.sequences} * p.out_features, backend, name);
 }
 
 uint32_t validate_inr_layer(const InrLayerParams& p, const InrLayerOperands& o, const void* backend,
@@ -92,11 +80,11 @@ uint32_t validate_inr_layer(const InrLayerParams& p, const InrLayerOperands& o, 
   const uint64_t weight = uint64_t{p.sequences} * p.out_features * p.w_row_stride;
   check_32bit(op, weight, "weight");
   check_32bit(op, uint64_t{p.rows} * std::max(p.x_row_stride, p.y_row_stride), "frame buffers");
-  if (p.x_features > 0) check(op, o.x, "x", uint64_t{p.rows} * p.x_row_stride, backend, name);
-  check(op, o.tau, "tau", p.rows, backend, name);
-  check(op, o.weight, "weight", weight, backend, name);
-  check(op, o.bias, "bias", uint64_t{p.sequences} * p.out_features, backend, name);
-  check(op, o.y, "y", uint64_t{p.rows} * p.y_row_stride, backend, name);
+  if (p.x_features > 0) check_operand(op, o.x, "x", uint64_t{p.rows} * p.x_row_stride, backend, name);
+  check_operand(op, o.tau, "tau", p.rows, backend, name);
+  check_operand(op, o.weight, "weight", weight, backend, name);
+  check_operand(op, o.bias, "bias", uint64_t{p.sequences} * p.out_features, backend, name);
+  check_operand(op, o.y, "y", uint64_t{p.rows} * p.y_row_stride, backend, name);
   if (o.x != nullptr && o.x->storage() == o.y->storage()) fail(op, "y must not be x");
   return largest;
 }
@@ -111,13 +99,13 @@ uint32_t validate_inr_output(const InrOutputParams& p, const InrOutputOperands& 
   if (!(p.blend_tau > 0.0f && p.blend_tau <= 0.5f)) fail(op, "blend_tau must be in (0, 0.5]");
   const uint32_t largest = check_pieces(op, p.pieces, p.rows, p.sequences);
   check_32bit(op, uint64_t{p.rows} * p.joints * 9, "rotations");
-  check(op, o.y, "y", uint64_t{p.rows} * p.y_row_stride, backend, name);
-  check(op, o.tau, "tau", p.rows, backend, name);
-  check(op, o.key_rotations, "key_rotations", uint64_t{p.sequences} * 2 * p.joints * 9, backend, name);
-  check(op, o.key_translations, "key_translations", uint64_t{p.sequences} * 6, backend, name);
-  check(op, o.rotations, "rotations", uint64_t{p.rows} * p.joints * 9, backend, name);
-  check(op, o.translations, "translations", uint64_t{p.rows} * 3, backend, name);
-  if (p.contact_count > 0) check(op, o.contacts, "contacts", uint64_t{p.rows} * p.contact_count, backend, name);
+  check_operand(op, o.y, "y", uint64_t{p.rows} * p.y_row_stride, backend, name);
+  check_operand(op, o.tau, "tau", p.rows, backend, name);
+  check_operand(op, o.key_rotations, "key_rotations", uint64_t{p.sequences} * 2 * p.joints * 9, backend, name);
+  check_operand(op, o.key_translations, "key_translations", uint64_t{p.sequences} * 6, backend, name);
+  check_operand(op, o.rotations, "rotations", uint64_t{p.rows} * p.joints * 9, backend, name);
+  check_operand(op, o.translations, "translations", uint64_t{p.rows} * 3, backend, name);
+  if (p.contact_count > 0) check_operand(op, o.contacts, "contacts", uint64_t{p.rows} * p.contact_count, backend, name);
   return largest;
 }
 

@@ -95,18 +95,6 @@ double linear_flops(const LinearParams& p) {
 namespace toho::runtime {
 namespace {
 
-void check_operand(const Tensor* tensor, const char* name, uint64_t needed, const void* identity,
-                   std::string_view backend_name) {
-  if (tensor == nullptr || !tensor->valid()) fail(std::string("operand '") + name + "' is missing");
-  if (tensor->storage()->owner() != identity) {
-    fail(std::string("operand '") + name + "' was not created by this " + std::string(backend_name) + " backend");
-  }
-  if (tensor->size() < needed) {
-    fail(std::string("operand '") + name + "' has " + std::to_string(tensor->size()) + " elements, the layout needs " +
-         std::to_string(needed));
-  }
-}
-
 bool same(const Tensor* a, const Tensor* b) { return a && b && a->storage() == b->storage(); }
 
 }  // namespace
@@ -125,16 +113,16 @@ LinearParams fold_shared_weight_batch(const LinearParams& params) {
 
 void validate_linear_operands(const LinearParams& params, const LinearLayout& layout, const LinearOperands& ops,
                               const void* identity, std::string_view backend_name) {
-  check_operand(ops.x, "x", layout.x_elements, identity, backend_name);
-  check_operand(ops.weight, "weight", layout.w_elements, identity, backend_name);
-  check_operand(ops.y, "y", layout.y_elements, identity, backend_name);
+  check_operand("linear", ops.x, "x", layout.x_elements, identity, backend_name);
+  check_operand("linear", ops.weight, "weight", layout.w_elements, identity, backend_name);
+  check_operand("linear", ops.y, "y", layout.y_elements, identity, backend_name);
   if (params.has_bias) {
-    check_operand(ops.bias, "bias", layout.bias_elements, identity, backend_name);
+    check_operand("linear", ops.bias, "bias", layout.bias_elements, identity, backend_name);
   } else if (ops.bias != nullptr) {
     fail("a bias tensor was given but params.has_bias is false");
   }
   if (params.residual != ResidualMode::none) {
-    check_operand(ops.residual, "residual", layout.y_elements, identity, backend_name);
+    check_operand("linear", ops.residual, "residual", layout.y_elements, identity, backend_name);
   } else if (ops.residual != nullptr) {
     fail("a residual tensor was given but params.residual is none");
   }

@@ -2,6 +2,7 @@
 // The backend-specific storage behind a toho::Tensor. Each backend derives its own and checks
 // that every tensor it is given was made by it.
 #include <cstddef>
+#include <cstdint>
 #include <string_view>
 
 #include "toho/tensor.hpp"
@@ -28,5 +29,10 @@ class TensorStorage {
 // "<backend> backend: <op> ..." otherwise.
 TensorStorage& checked_host_transfer(const Tensor& tensor, const void* owner, size_t elements, std::string_view backend,
                                      std::string_view op);
+
+// The check every op makes of each operand: present, made by `owner`, at least `needed`
+// elements. Throws toho::Error "<op>: operand '<name>' ..." otherwise.
+void check_operand(std::string_view op, const Tensor* tensor, std::string_view name, uint64_t needed,
+                   const void* owner, std::string_view backend);
 
 }  // namespace toho::runtime

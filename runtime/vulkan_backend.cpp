@@ -44,7 +44,7 @@ uint32_t ceil_div(uint64_t a, uint64_t b) { return static_cast<uint32_t>((a + b 
 }  // namespace
 
 VulkanBackend::VulkanBackend(Context& context, const VulkanBackendOptions& options, const LinearTiling& tiling)
-    : context_(context), device_(context.device()), options_(options), tiling_(tiling), stream_(device_) {}
+    : device_(context.device()), options_(options), tiling_(tiling), stream_(device_) {}
 
 std::string VulkanBackend::name() const {
   return "vulkan (" + device_.caps().name + ", linear " +

@@ -29,14 +29,12 @@ class VulkanBackend final : public Backend {
   // For tests and benchmarks: what the stream recorded and how a linear op would run.
   const engine::CommandStream& stream() const { return stream_; }
   LinearPlan plan(const LinearParams& params) const;
-  Context& context() { return context_; }
 
  private:
   // The pieces as a device tensor of (sequence, first row, rows) words, kept alive by the stream.
   Tensor upload_pieces(std::span<const InrPiece> pieces);
   void keep_alive(std::initializer_list<const Tensor*> tensors);
 
-  Context& context_;
   engine::Device& device_;
   VulkanBackendOptions options_;
   LinearTiling tiling_;
