@@ -19,16 +19,18 @@ Matrix3 rotation_from_axis_angle(const AxisAngle& r) {
 
 AxisAngle axis_angle_from_rotation(const Matrix3& m) {
   const double cos_angle = std::clamp((double{m[0]} + m[4] + m[8] - 1.0) / 2.0, -1.0, 1.0);
-  const double angle = std::acos(cos_angle);
   double axis[3] = {double{m[7]} - m[5], double{m[2]} - m[6], double{m[3]} - m[1]};  // 2 sin(angle) · axis
   const double sin2 = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+  // atan2 keeps the angle accurate at both ends, where acos of the trace loses digits.
+  const double angle = std::atan2(sin2 / 2.0, cos_angle);
   if (angle < 1e-6) return {0, 0, 0};
-  if (angle > 3.1 || sin2 < 1e-6) {
-    // Near π the antisymmetric part vanishes: the axis is the column of R + I with the
-    // largest diagonal, normalized, its sign fixed by the antisymmetric part.
-    const double d[3] = {m[0] + 1.0, m[4] + 1.0, m[8] + 1.0};
-    const int k = d[0] >= d[1] && d[0] >= d[2] ? 0 : (d[1] >= d[2] ? 1 : 2);
-    double col[3] = {m[0 * 3 + k] + (k == 0), m[1 * 3 + k] + (k == 1), m[2 * 3 + k] + (k == 2)};
+  if (angle > 3.0 || sin2 < 1e-6) {
+    // Near π the antisymmetric part vanishes. The symmetric part less cos(angle)·I is
+    // (1 - cos) a aᵀ: its column with the largest diagonal, normalized, is ±a; the
+    // antisymmetric part, small but still signed, fixes the sign.
+    auto s = [&](int i, int k) { return 0.5 * (double{m[3 * i + k]} + m[3 * k + i]) - (i == k ? cos_angle : 0.0); };
+    const int k = s(0, 0) >= s(1, 1) && s(0, 0) >= s(2, 2) ? 0 : (s(1, 1) >= s(2, 2) ? 1 : 2);
+    double col[3] = {s(0, k), s(1, k), s(2, k)};
     const double n = std::sqrt(col[0] * col[0] + col[1] * col[1] + col[2] * col[2]);
     for (double& c : col) c /= n;
     if (col[0] * axis[0] + col[1] * axis[1] + col[2] * axis[2] < 0) {

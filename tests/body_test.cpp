@@ -113,6 +113,28 @@ std::vector<float> to_float(const std::vector<double>& values) { return {values.
 
 using BodyTest = BackendTest;
 
+// The host's axis-angle (the AMASS npz and JSON exports) over the whole range, π included:
+// near π the antisymmetric part vanishes and the axis must come from the symmetric part.
+TEST(RotationTest, AxisAngleRoundTripsUpToPi) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> n;
+  const float pi = 3.14159265f;
+  const std::vector<float> angles = {0.0f, 1e-7f, 1e-3f, 0.5f, 1.5f, 2.9f, 3.0f, 3.05f, 3.1f, 3.12f, 3.135f, 3.1413f, pi};
+  for (int trial = 0; trial < 40; ++trial) {
+    std::array<float, 3> axis{n(rng), n(rng), n(rng)};
+    const float len = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+    for (float a : angles) {
+      const AxisAngle v{axis[0] / len * a, axis[1] / len * a, axis[2] / len * a};
+      const Matrix3 r = rotation_from_axis_angle(v);
+      const AxisAngle back = axis_angle_from_rotation(r);
+      const Matrix3 again = rotation_from_axis_angle(back);
+      for (int k = 0; k < 9; ++k) ASSERT_NEAR(again[k], r[k], 2e-6f) << "angle " << a << " entry " << k;
+      const float back_angle = std::sqrt(back[0] * back[0] + back[1] * back[1] + back[2] * back[2]);
+      ASSERT_LE(back_angle, pi + 1e-5f);
+    }
+  }
+}
+
 TEST_P(BodyTest, Rot6dRoundTripsAndOrthonormalizes) {
   std::mt19937 rng(5);
   const size_t count = 1001;  // not a multiple of the workgroup
