@@ -129,7 +129,8 @@ target_compile_definitions(toho PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
 set_source_files_properties(runtime/cpu_backend.cpp runtime/cpu_inr_ops.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/weights_commands.cpp
-  cli/device_json.cpp cli/body_command.cpp cli/generate_command.cpp cli/generate_request.cpp)
+  cli/device_json.cpp cli/body_command.cpp cli/object_command.cpp cli/generate_command.cpp
+  cli/generate_request.cpp)
 set_target_properties(toho_cli PROPERTIES OUTPUT_NAME toho)
 target_include_directories(toho_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(toho_cli PRIVATE toho nlohmann_json::nlohmann_json)

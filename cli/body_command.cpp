@@ -13,7 +13,8 @@ namespace toho::cli {
 
 const char* const kBodyHelp =
     "usage: toho body [--body procedural|SMPLX_*.npz] [--markers FILE.json] [--betas B0,B1,...]\n"
-    "                 [--pose rest|demo] [--backend cpu|vulkan] [--obj FILE] [--force] [--json]\n"
+    "                 [--pose rest|stand|demo] [--backend cpu|vulkan] [--obj FILE] [--npz FILE]\n"
+    "                 [--force] [--json]\n"
     "  Describes a body model (vertices, joints, markers, shape directions) and, with --obj,\n"
     "  writes its mesh posed and skinned by the engine's FK and LBS kernels as Wavefront OBJ.\n"
     "  --body     the procedural default body (default) or a SMPL-X release .npz file\n"
@@ -21,6 +22,8 @@ const char* const kBodyHelp =
     "  --betas    up to 10 shape coefficients, comma-separated (the rest are 0)\n"
     "  --pose     a preset pose (default: rest)\n"
     "  --backend  which backend skins the mesh (default: cpu)\n"
+    "  --npz      write the body model itself (template, shape directions, skin weights, joint\n"
+    "             regression, parents, markers) as .npz for the training scripts (docs/TRAINING.md)\n"
     "  --force    overwrite an existing --obj file\n";
 
 namespace {
@@ -60,10 +63,34 @@ std::string obj_text(const BodyModel& body, std::span<const float> vertices) {
   return out.str();
 }
 
+// The rig as the training scripts read it (python/toho_train/body.py): float32 arrays in the
+// SMPL-X layout, joints already regressed, markers as vertex ids with their names.
+void write_body_npz(const BodyModel& body, const std::string& path) {
+  using Shape = std::vector<uint64_t>;
+  const uint64_t v = body.vertex_count, s = body.shape_count, j = kBodyJoints;
+  NpzWriter npz(path, NpzCompression::deflate);
+  npz.add("v_template", Shape{v, 3}, std::span<const float>(body.v_template));
+  npz.add("faces", Shape{body.triangle_count(), 3}, std::span<const uint32_t>(body.faces));
+  npz.add("shapedirs", Shape{v, 3, s}, std::span<const float>(body.shapedirs));
+  if (!body.posedirs.empty()) npz.add("posedirs", Shape{v, 3, kPoseFeatures}, std::span<const float>(body.posedirs));
+  npz.add("weights", Shape{v, j}, std::span<const float>(body.skin_weights));
+  npz.add("joint_template", Shape{j, 3}, std::span<const float>(body.joint_template));
+  npz.add("joint_shapedirs", Shape{j, 3, s}, std::span<const float>(body.joint_shapedirs));
+  npz.add("parents", Shape{j}, std::span<const int32_t>(body.parents));
+  const std::vector<uint32_t> ids = body.markers.vertices();
+  npz.add("marker_vertices", Shape{ids.size()}, std::span<const uint32_t>(ids));
+  std::string names;
+  for (const std::string& name : body.markers.names()) names += (names.empty() ? "" : ",") + name;
+  npz.add_string("marker_names", names);
+  npz.add_string("gender", body.gender);
+  npz.add_string("name", body.name);
+  npz.commit();
+}
+
 }  // namespace
 
 int body_command(const std::vector<std::string>& args) {
-  std::string source = "procedural", pose_name = "rest", backend_name = "cpu", obj_path;
+  std::string source = "procedural", pose_name = "rest", backend_name = "cpu", obj_path, npz_path;
   std::optional<std::filesystem::path> marker_file;
   std::vector<float> betas(kBodyShapes, 0.0f);
   bool force = false, json = false;
@@ -81,7 +108,9 @@ int body_command(const std::vector<std::string>& args) {
       betas = parse_betas(value());
     } else if (arg == "--pose") {
       pose_name = value();
-      if (pose_name != "rest" && pose_name != "demo") throw UsageError("toho body: --pose must be rest or demo, not '" + pose_name + "'");
+      if (pose_name != "rest" && pose_name != "stand" && pose_name != "demo") {
+        throw UsageError("toho body: --pose must be rest, stand or demo, not '" + pose_name + "'");
+      }
     } else if (arg == "--backend") {
       backend_name = value();
       if (backend_name != "cpu" && backend_name != "vulkan") {
@@ -89,6 +118,8 @@ int body_command(const std::vector<std::string>& args) {
       }
     } else if (arg == "--obj") {
       obj_path = value();
+    } else if (arg == "--npz") {
+      npz_path = value();
     } else if (arg == "--force") {
       force = true;
     } else if (arg == "--json") {
@@ -98,8 +129,10 @@ int body_command(const std::vector<std::string>& args) {
     }
   }
   if (marker_file && source == "procedural") throw UsageError("toho body: --markers applies to a SMPL-X --body file");
-  if (!obj_path.empty() && std::filesystem::exists(obj_path) && !force) {
-    throw UsageError("toho body: " + obj_path + " exists; pass --force to overwrite it");
+  for (const std::string& path : {obj_path, npz_path}) {
+    if (!path.empty() && std::filesystem::exists(path) && !force) {
+      throw UsageError("toho body: " + path + " exists; pass --force to overwrite it");
+    }
   }
 
   BodyModel loaded;
@@ -131,6 +164,8 @@ int body_command(const std::vector<std::string>& args) {
     weights::write_file_atomically(obj_path, std::as_bytes(std::span(text)));
   }
 
+  if (!npz_path.empty()) write_body_npz(body, npz_path);
+
   const auto names = body.markers.names();
   const auto ids = body.markers.vertices();
   if (json) {
@@ -143,6 +178,7 @@ int body_command(const std::vector<std::string>& args) {
                           {"pose_correctives", !body.posedirs.empty()}};
     for (size_t i = 0; i < ids.size(); ++i) out["markers"][names[i]] = ids[i];
     if (!obj_path.empty()) out["obj"] = obj_path;
+    if (!npz_path.empty()) out["npz"] = npz_path;
     std::cout << out.dump(2) << "\n";
     return 0;
   }
@@ -153,6 +189,7 @@ int body_command(const std::vector<std::string>& args) {
   for (size_t i = 0; i < ids.size(); ++i) std::cout << (i % 4 == 0 ? "\n    " : "  ") << names[i] << " " << ids[i];
   std::cout << "\n";
   if (!obj_path.empty()) std::cout << "wrote " << obj_path << " (pose " << pose_name << ", " << backend_name << ")\n";
+  if (!npz_path.empty()) std::cout << "wrote " << npz_path << " (the body model)\n";
   return 0;
 }
 

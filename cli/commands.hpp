@@ -18,6 +18,7 @@ int init_weights_command(const std::vector<std::string>& args);
 int info_command(const std::vector<std::string>& args);
 int body_command(const std::vector<std::string>& args);
 int generate_command(const std::vector<std::string>& args);
+int object_command(const std::vector<std::string>& args);
 
 extern const char* const kDevicesHelp;
 extern const char* const kSelftestHelp;
@@ -25,5 +26,6 @@ extern const char* const kInitWeightsHelp;
 extern const char* const kInfoHelp;
 extern const char* const kBodyHelp;
 extern const char* const kGenerateHelp;
+extern const char* const kObjectHelp;
 
 }  // namespace toho::cli

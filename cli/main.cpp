@@ -18,7 +18,8 @@ constexpr const char* kHelp =
     "  selftest   check the linear kernel on a device against the cpu backend\n"
     "  init-weights  write a model file with seeded random weights\n"
     "  info       validate a model file and describe it\n"
-    "  body       describe a body model; write its skinned mesh (--obj)\n"
+    "  body       describe a body model; write its skinned mesh (--obj) or the model (--npz)\n"
+    "  object     describe an object; write its mesh and surface points (--npz)\n"
     "\n"
     "  toho <command> --help   help for one command\n"
     "  toho --version          print the version\n"
@@ -75,6 +76,10 @@ int main(int argc, char** argv) {
     if (command == "body") {
       if (wants_help(args)) return std::cout << kBodyHelp, 0;
       return body_command(args);
+    }
+    if (command == "object") {
+      if (wants_help(args)) return std::cout << kObjectHelp, 0;
+      return object_command(args);
     }
     throw UsageError("unknown command '" + command + "' (see toho --help)");
   } catch (const UsageError& e) {

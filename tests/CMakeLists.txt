@@ -196,3 +196,19 @@ add_test(NAME cli.generate_error_status
   COMMAND sh -c "${cli} generate --backend cpu --object /no/such/mesh.obj 2>/dev/null; test $? -eq 1")
 add_test(NAME cli.generate_help COMMAND ${cli} generate --help)
 set_tests_properties(cli.generate_help PROPERTIES PASS_REGULAR_EXPRESSION "--variations N")
+
+# The training scripts' view of the body and the objects (docs/TRAINING.md).
+add_test(NAME cli.body_npz COMMAND sh -c "${cli} body --npz body_export.npz --force --json && /usr/bin/python3 -c \"import numpy as np; d = np.load('body_export.npz', allow_pickle=False); assert d['weights'].shape == (9770, 55) and d['parents'][0] == -1 and len(str(d['marker_names']).split(',')) == 14, {k: d[k].shape for k in d}; print('body npz ok')\"")
+set_tests_properties(cli.body_npz PROPERTIES PASS_REGULAR_EXPRESSION "body npz ok")
+add_test(NAME cli.object_builtin COMMAND ${cli} object bowl --scale 1.2 --json)
+set_tests_properties(cli.object_builtin PROPERTIES PASS_REGULAR_EXPRESSION "\"points\": 2048")
+add_test(NAME cli.object_npz COMMAND sh -c "${cli} object mug --npz mug_export.npz --force && /usr/bin/python3 -c \"import numpy as np; d = np.load('mug_export.npz', allow_pickle=False); assert d['points'].shape == (2048, 3) and d['triangles'].shape[1] == 3; print('object npz ok')\"")
+set_tests_properties(cli.object_npz PROPERTIES PASS_REGULAR_EXPRESSION "object npz ok")
+add_test(NAME cli.object_unknown COMMAND ${cli} object /no/such/teapot.obj)
+set_tests_properties(cli.object_unknown PROPERTIES PASS_REGULAR_EXPRESSION "toho: error: /no/such/teapot.obj")
+add_test(NAME cli.object_bad_scale COMMAND ${cli} object mug --scale -2)
+set_tests_properties(cli.object_bad_scale PROPERTIES PASS_REGULAR_EXPRESSION "--scale must be a positive number, not '-2'")
+add_test(NAME cli.body_bad_pose COMMAND ${cli} body --pose sit)
+set_tests_properties(cli.body_bad_pose PROPERTIES PASS_REGULAR_EXPRESSION "--pose must be rest, stand or demo, not 'sit'")
+# The python suite drives this build's toho (python/tests/_paths.py toho_binary).
+set_tests_properties(python.unit PROPERTIES ENVIRONMENT "TOHO_BINARY=$<TARGET_FILE:toho_cli>")

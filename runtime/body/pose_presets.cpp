@@ -19,7 +19,18 @@ std::vector<float> preset_pose(std::string_view name) {
   std::vector<float> pose;
   for (uint32_t j = 0; j < kBodyJoints; ++j) pose.insert(pose.end(), {1, 0, 0, 0, 1, 0, 0, 0, 1});
   if (name == "rest") return pose;
-  if (name != "demo") throw Error("unknown pose '" + std::string(name) + "' (rest, demo)");
+  if (name == "stand") {
+    // The start pose of the procedural training data (python/toho_train/procedural/poses.py
+    // STAND, the same numbers): arms hang beside the body, elbows and fingers a little bent.
+    set(pose, 16, {0, 0, -1.25f});  // left_shoulder
+    set(pose, 17, {0, 0, 1.25f});   // right_shoulder
+    set(pose, 18, {0, -0.25f, 0});  // left_elbow
+    set(pose, 19, {0, 0.25f, 0});   // right_elbow
+    for (uint32_t j = 25; j <= 36; ++j) set(pose, j, {0, 0, -0.15f});  // left fingers
+    for (uint32_t j = 40; j <= 51; ++j) set(pose, j, {0, 0, 0.15f});   // right fingers
+    return pose;
+  }
+  if (name != "demo") throw Error("unknown pose '" + std::string(name) + "' (rest, stand, demo)");
   // Angles in the rest frame (y up, facing +z, left = +x): arms hang at about 60° below
   // horizontal, the right forearm reaches forward, the left knee and hip step forward.
   set(pose, 16, {0, 0, -1.05f});         // left_shoulder: arm down
