@@ -11,3 +11,14 @@ if PYTHON_DIR not in sys.path:
 
 HAVE_NUMPY = importlib.util.find_spec("numpy") is not None
 HAVE_TORCH = HAVE_NUMPY and importlib.util.find_spec("torch") is not None
+
+
+def toho_binary():
+    """The toho CLI the tests drive: $TOHO_BINARY (ctest sets it), else build/toho, else
+    build-me/toho; None when there is none."""
+    candidates = [os.environ.get("TOHO_BINARY"), os.path.join(REPO_DIR, "build", "toho"),
+                  os.path.join(REPO_DIR, "build-me", "toho")]
+    for path in candidates:
+        if path and os.path.isfile(path) and os.access(path, os.X_OK):
+            return path
+    return None
