@@ -247,6 +247,9 @@ def matrix_to_rot6d(R: torch.Tensor) -> torch.Tensor:
     return R[..., :2, :].reshape(*R.shape[:-2], 6)
 
 
+_TINY = 1e-24
+
+
 def quaternion_to_matrix(q: torch.Tensor) -> torch.Tensor:
     """(w, x, y, z) unit quaternions [..., 4] -> rotation matrices [..., 3, 3]."""
     w, x, y, z = q.unbind(-1)
@@ -264,12 +267,14 @@ def matrix_to_quaternion(R: torch.Tensor) -> torch.Tensor:
     m00, m01, m02 = R[..., 0, 0], R[..., 0, 1], R[..., 0, 2]
     m10, m11, m12 = R[..., 1, 0], R[..., 1, 1], R[..., 1, 2]
     m20, m21, m22 = R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
+    # + _TINY: the square root's gradient at 0 is infinite, and 0 * inf in a discarded branch is
+    # NaN (training differentiates through this); 1e-24 changes no value at float32 resolution.
     q_abs = torch.sqrt(torch.clamp(torch.stack([
         1.0 + m00 + m11 + m22,
         1.0 + m00 - m11 - m22,
         1.0 - m00 + m11 - m22,
         1.0 - m00 - m11 + m22,
-    ], dim=-1), min=0.0))
+    ], dim=-1), min=0.0) + _TINY)
     candidates = torch.stack([
         torch.stack([q_abs[..., 0] ** 2, m21 - m12, m02 - m20, m10 - m01], dim=-1),
         torch.stack([m21 - m12, q_abs[..., 1] ** 2, m10 + m01, m02 + m20], dim=-1),
@@ -290,11 +295,10 @@ def slerp_rotation(R0: torch.Tensor, R1: torch.Tensor, s: torch.Tensor) -> torch
     R0, R1 [..., 3, 3], s broadcastable to R0.shape[:-2]."""
     q = matrix_to_quaternion(R0.transpose(-1, -2) @ R1)  # w >= 0: the shorter arc
     w, v = q[..., 0], q[..., 1:]
-    sin_half = torch.linalg.norm(v, dim=-1)
+    sin_half = torch.sqrt((v * v).sum(-1) + _TINY)  # |v| with a finite gradient at 0
     half = torch.atan2(sin_half, w)
     s = torch.broadcast_to(s, half.shape)
-    safe = torch.where(sin_half > 0, sin_half, torch.ones_like(sin_half))
-    ratio = torch.where(sin_half > 0, torch.sin(s * half) / safe, s)
+    ratio = torch.where(sin_half > 1e-12, torch.sin(s * half) / torch.clamp(sin_half, min=1e-12), s)
     qs = torch.cat([torch.cos(s * half)[..., None], v * ratio[..., None]], dim=-1)
     return R0 @ quaternion_to_matrix(qs)
 
@@ -323,28 +327,26 @@ def postprocess(y: torch.Tensor, theta_1: torch.Tensor, theta_T: torch.Tensor, t
         raise ValueError(f"blend_tau must be in (0, 0.5], got {blend_tau}")
     P6 = 6 * joints
     batch, frames = tau.shape
-    theta_hat = y[..., :P6].reshape(batch, frames, joints, 6)
-    t_off = y[..., P6:P6 + 3]
-    R_hat = rot6d_to_matrix(theta_hat)
-    R_1 = rot6d_to_matrix(theta_1.reshape(batch, 1, joints, 6)).expand(batch, frames, joints, 3, 3)
-    R_T = rot6d_to_matrix(theta_T.reshape(batch, 1, joints, 6)).expand(batch, frames, joints, 3, 3)
+    R_hat = rot6d_to_matrix(y[..., :P6].reshape(batch, frames, joints, 6))
     tt = tau[..., None]
     t_1b, t_Tb = t_1[:, None, :], t_T[:, None, :]
-    traj = (1.0 - tt) * t_1b + tt * t_Tb + t_off
-
-    start = tau < blend_tau
-    end = tau > 1.0 - blend_tau
+    traj = (1.0 - tt) * t_1b + tt * t_Tb + y[..., P6:P6 + 3]
+    start, end = tau < blend_tau, tau > 1.0 - blend_tau
     s_start = smoothstep(torch.clamp(tau / blend_tau, 0.0, 1.0))
     s_end = smoothstep(torch.clamp((1.0 - tau) / blend_tau, 0.0, 1.0))
-    R_start = slerp_rotation(R_1, R_hat, s_start[..., None])
-    R_end = slerp_rotation(R_T, R_hat, s_end[..., None])
-    t_start = t_1b + s_start[..., None] * (traj - t_1b)
-    t_end = t_Tb + s_end[..., None] * (traj - t_Tb)
-
-    R = torch.where(start[..., None, None, None], R_start,
-                    torch.where(end[..., None, None, None], R_end, R_hat))
-    t = torch.where(start[..., None], t_start, torch.where(end[..., None], t_end, traj))
-    return R, t
+    t = torch.where(start[..., None], t_1b + s_start[..., None] * (traj - t_1b),
+                    torch.where(end[..., None], t_Tb + s_end[..., None] * (traj - t_Tb), traj))
+    # The slerps only on the frames where some row blends: most frames of a long schedule don't.
+    cols = torch.nonzero((start | end).any(0)).flatten()
+    if cols.numel() == 0:
+        return R_hat, t
+    Rh = R_hat[:, cols]
+    R_1 = rot6d_to_matrix(theta_1.reshape(batch, 1, joints, 6)).expand_as(Rh)
+    R_T = rot6d_to_matrix(theta_T.reshape(batch, 1, joints, 6)).expand_as(Rh)
+    st, en = start[:, cols], end[:, cols]
+    blended = torch.where(st[..., None, None, None], slerp_rotation(R_1, Rh, s_start[:, cols, None]),
+                          torch.where(en[..., None, None, None], slerp_rotation(R_T, Rh, s_end[:, cols, None]), Rh))
+    return R_hat.index_copy(1, cols, blended), t
 
 
 def bps_encode(points: torch.Tensor, R_o: torch.Tensor, basis: torch.Tensor) -> torch.Tensor:

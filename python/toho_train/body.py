@@ -60,18 +60,34 @@ def rest_joints(body: Body, betas: torch.Tensor) -> torch.Tensor:
     return body.joint_template + torch.einsum("jcs,bs->bjc", body.joint_shapedirs, betas)
 
 
+def _levels(parents):
+    """Joints grouped by depth in the tree: each group's parents are all in earlier groups."""
+    depth = [0] * len(parents)
+    for j in range(1, len(parents)):
+        depth[j] = depth[parents[j]] + 1
+    return [[j for j in range(len(parents)) if depth[j] == d] for d in range(1, max(depth) + 1)]
+
+
 def forward_kinematics(body: Body, betas: torch.Tensor, rotations: torch.Tensor, transl: torch.Tensor):
-    """-> (joint positions [B, 55, 3] with transl, global rotations [B, 55, 3, 3], rest joints)."""
+    """-> (joint positions [B, 55, 3] with transl, global rotations [B, 55, 3, 3], rest joints).
+    One batched product per tree level (11 for SMPL-X) instead of one per joint; the joints are
+    unbound once, since indexing one joint at a time out of a [B, 55, 3, 3] tensor makes autograd
+    build a full-size zero tensor per joint in the backward pass (most of a training step)."""
     J = rest_joints(body, betas)
-    G = [rotations[:, 0]]
-    P = [J[:, 0]]
-    for j in range(1, JOINTS):
-        p = body.parents[j]
-        G.append(G[p] @ rotations[:, j])
-        P.append(P[p] + (G[p] @ (J[:, j] - J[:, p])[..., None])[..., 0])
-    G = torch.stack(G, 1)
-    P = torch.stack(P, 1)
-    return P + transl[:, None, :], G, J
+    parents = body.parents
+    bone = J[:, 1:] - J[:, parents[1:]]  # joint j's offset from its parent at bone[:, j - 1]
+    G = [None] * JOINTS
+    P = [None] * JOINTS
+    G[0], P[0] = rotations[:, 0], J[:, 0]
+    R = rotations.unbind(1)
+    for level in _levels(parents):
+        par = [parents[j] for j in level]
+        Gp = torch.stack([G[p] for p in par], 1)                       # [B, n, 3, 3]
+        Gl = Gp @ torch.stack([R[j] for j in level], 1)
+        Pl = torch.stack([P[p] for p in par], 1) + (Gp @ bone[:, [j - 1 for j in level], :, None])[..., 0]
+        for k, j in enumerate(level):
+            G[j], P[j] = Gl[:, k], Pl[:, k]
+    return torch.stack(P, 1) + transl[:, None, :], torch.stack(G, 1), J
 
 
 def vertex_positions(body: Body, betas: torch.Tensor, rotations: torch.Tensor, transl: torch.Tensor,
@@ -85,11 +101,12 @@ def vertex_positions(body: Body, betas: torch.Tensor, rotations: torch.Tensor, t
         features = (rotations[:, 1:] - eye).reshape(rotations.shape[0], -1)
         v = v + torch.einsum("vcp,bp->bvc", body.posedirs[ids], features)
     P, G, J = forward_kinematics(body, betas, rotations, torch.zeros_like(transl))
-    w = body.weights[ids]  # [n, 55]
-    # Per joint: x -> G_j x + (P_j - G_j J_j).
+    w = body.weights[ids]
     offset = P - (G @ J[..., None])[..., 0]
-    posed = torch.einsum("bjcd,bvd->bvjc", G, v) + offset[:, None]
-    return torch.einsum("vj,bvjc->bvc", w, posed) + transl[:, None, :]
+    # Blend the joint transforms first (n x 12 per frame), then apply them once.
+    A = torch.einsum("vj,bjcd->bvcd", w, G)
+    o = torch.einsum("vj,bjc->bvc", w, offset)
+    return (A @ v[..., None])[..., 0] + o + transl[:, None, :]
 
 
 def marker_positions(body: Body, betas, rotations, transl) -> torch.Tensor:
