@@ -19,6 +19,7 @@ if _paths.HAVE_TORCH:
     import numpy as np
     import torch
     from toho_ref.modules import Model
+    from toho_train import frames as fr
     from toho_train import pipeline as pl
     from toho_train.body import axis_angle_to_matrix, load_body
 
@@ -67,38 +68,41 @@ class Philox(unittest.TestCase):
 
 @unittest.skipUnless(_paths.HAVE_TORCH, "python3-torch not installed")
 class Frames(unittest.TestCase):
+    """toho_train.frames as the pipeline uses it: frames over a batch applied to windows (trailing
+    dimensions by Frame.expand), and segment frames built from canonical keyframes. The frame
+    itself (start state canonical, vertical facing, a hand-worked yaw) is in test_training.py."""
+
     def setUp(self):
         rs = np.random.RandomState(3)
         self.B = 6
         self.root = random_rotations(rs, self.B)
         self.pelvis = torch.as_tensor(rs.randn(self.B, 3) * 0.1)
         self.t = torch.as_tensor(rs.randn(self.B, 3))
-        self.f = pl.YawFrame.from_root(self.root, self.pelvis, self.t)
+        self.f = fr.frame_from_start(self.root, self.pelvis, self.t)
         self.rs = rs
 
-    def test_start_state_is_canonical(self):
-        f = self.f
-        R = f.rotation_to_local(self.root)
-        facing = R[:, :, 2]  # R e_z
-        np.testing.assert_allclose(facing[:, 0].numpy(), 0, atol=1e-12)
-        self.assertTrue(bool(torch.all(facing[:, 2] > 0)))
-        t = f.transl_to_local(self.t, self.pelvis)
-        pelvis = t + self.pelvis  # the posed pelvis, J_0 + t
-        np.testing.assert_allclose(pelvis[:, [0, 2]].numpy(), 0, atol=1e-12)
-        np.testing.assert_allclose(pelvis[:, 1].numpy(), (self.pelvis + self.t)[:, 1].numpy(), atol=1e-12)
-        np.testing.assert_allclose(torch.det(f.matrix()).numpy(), 1, atol=1e-12)
-
-    def test_round_trips(self):
+    def test_round_trips_over_windows(self):
         f, rs = self.f, self.rs
         p = torch.as_tensor(rs.randn(self.B, 7, 3))
-        np.testing.assert_allclose(f.point_to_world(f.point_to_local(p, 1), 1).numpy(), p.numpy(), atol=1e-12)
+        fw = f.expand(7)
+        np.testing.assert_allclose(fr.points_from_frame(fw, fr.points_to_frame(fw, p)).numpy(), p.numpy(), atol=1e-12)
+        # Each window row is mapped by its own batch entry's frame.
+        np.testing.assert_allclose(fr.points_to_frame(fw, p)[:, 3].numpy(), fr.points_to_frame(f, p[:, 3]).numpy(),
+                                   atol=1e-12)
         t = torch.as_tensor(rs.randn(self.B, 5, 3))
         pel = self.pelvis[:, None]
-        np.testing.assert_allclose(f.transl_to_world(f.transl_to_local(t, pel, 1), pel, 1).numpy(), t.numpy(), atol=1e-12)
+        fw = f.expand(5)
+        np.testing.assert_allclose(fr.transl_from_frame(fw, fr.transl_to_frame(fw, t, pel), pel).numpy(), t.numpy(),
+                                   atol=1e-12)
         pose = random_rotations(rs, self.B * 4 * 55).reshape(self.B, 4, 55, 3, 3)
-        back = f.pose_to_world(f.pose_to_local(pose, 1), 1)
+        fw = f.expand(4)
+        back = fr.pose_from_frame(fw, fr.pose_to_frame(fw, pose))
         np.testing.assert_allclose(back.numpy(), pose.numpy(), atol=1e-12)
-        np.testing.assert_allclose(f.pose_to_local(pose, 1)[..., 1:, :, :].numpy(), pose[..., 1:, :, :].numpy())
+        np.testing.assert_allclose(fr.pose_to_frame(fw, pose)[..., 1:, :, :].numpy(), pose[..., 1:, :, :].numpy())
+        joints = torch.as_tensor(rs.randn(self.B, 4, 55, 3))
+        fw = f.expand(4, 55)
+        np.testing.assert_allclose(fr.points_from_frame(fw, fr.points_to_frame(fw, joints)).numpy(), joints.numpy(),
+                                   atol=1e-12)
 
     def test_segment_frame_is_invariant_to_the_canonical_frame(self):
         # The engine builds each segment frame from canonical keyframes; the same frame from the
@@ -107,27 +111,12 @@ class Frames(unittest.TestCase):
         R1 = random_rotations(rs, self.B)
         t1 = torch.as_tensor(rs.randn(self.B, 3))
         x = torch.as_tensor(rs.randn(self.B, 3))
-        seg_w = pl.YawFrame.from_root(R1, self.pelvis, t1)
-        seg_c = pl.YawFrame.from_root(f.rotation_to_local(R1), self.pelvis, f.transl_to_local(t1, self.pelvis))
-        np.testing.assert_allclose(seg_w.point_to_local(x).numpy(), seg_c.point_to_local(f.point_to_local(x)).numpy(),
-                                   atol=1e-12)
-        np.testing.assert_allclose(seg_w.rotation_to_local(R1).numpy(),
-                                   seg_c.rotation_to_local(f.rotation_to_local(R1)).numpy(), atol=1e-12)
-
-    def test_vertical_facing_gives_zero_yaw(self):
-        R = axis_angle_to_matrix(torch.tensor([[np.pi / 2, 0.0, 0.0]], dtype=torch.float64))  # e_z -> -e_y
-        f = pl.YawFrame.from_root(R, torch.zeros(1, 3, dtype=torch.float64), torch.zeros(1, 3, dtype=torch.float64))
-        self.assertEqual((float(f.c[0]), float(f.s[0])), (1.0, 0.0))
-
-    def test_agrees_with_frames_py_when_present(self):
-        try:
-            from toho_train import frames as fr
-        except ImportError:
-            self.skipTest("toho_train.frames not present")
-        g = fr.frame_from_start(self.root, self.pelvis, self.t)
-        np.testing.assert_allclose(g.c.numpy(), self.f.c.numpy(), atol=1e-12)
-        np.testing.assert_allclose(g.s.numpy(), self.f.s.numpy(), atol=1e-12)
-        np.testing.assert_allclose(g.origin.numpy(), self.f.origin.numpy(), atol=1e-12)
+        seg_w = fr.frame_from_start(R1, self.pelvis, t1)
+        seg_c = fr.frame_from_start(fr.rotations_to_frame(f, R1), self.pelvis, fr.transl_to_frame(f, t1, self.pelvis))
+        np.testing.assert_allclose(fr.points_to_frame(seg_w, x).numpy(),
+                                   fr.points_to_frame(seg_c, fr.points_to_frame(f, x)).numpy(), atol=1e-12)
+        np.testing.assert_allclose(fr.rotations_to_frame(seg_w, R1).numpy(),
+                                   fr.rotations_to_frame(seg_c, fr.rotations_to_frame(f, R1)).numpy(), atol=1e-12)
 
 
 @unittest.skipUnless(_paths.HAVE_TORCH, "python3-torch not installed")

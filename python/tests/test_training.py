@@ -123,20 +123,35 @@ class Frames(unittest.TestCase):
         Vc = BD.vertex_positions(b, betas, FR.pose_to_frame(f, pose), FR.transl_to_frame(f, t, J0), ids)
         torch.testing.assert_close(Vc, FR.points_to_frame(f.expand(len(ids)), V))
 
-    def test_same_frames_as_the_pipeline(self):
-        """toho_train.pipeline (checked against `toho generate`) builds the same frames."""
-        try:
-            from toho_train.pipeline import YawFrame
-        except ImportError:
-            self.skipTest("toho_train.pipeline is not there")
-        root = random_rotations(self.g, 4)
-        J0 = torch.randn(4, 3, generator=self.g, dtype=torch.float64)
-        t = torch.randn(4, 3, generator=self.g, dtype=torch.float64)
-        mine, theirs = FR.frame_from_start(root, J0, t), YawFrame.from_root(root, J0, t)
-        pose = random_rotations(self.g, 4, 55)
-        torch.testing.assert_close(FR.pose_to_frame(mine, pose), theirs.pose_to_local(pose))
-        torch.testing.assert_close(FR.transl_to_frame(mine, t, J0), theirs.transl_to_local(t, J0))
-        torch.testing.assert_close(FR.points_to_frame(mine, J0), theirs.point_to_local(J0))
+    def test_known_yaw(self):
+        """A frame worked by hand: a root turned by theta about +y after a pitch alpha faces
+        (sin theta, 0, cos theta), so Y = R_y(-theta) and Y R = R_x(alpha); pitched past the
+        vertical it faces backwards (yaw theta + pi). o is the posed pelvis with y = 0."""
+        def ry(a):
+            c, s = np.cos(a), np.sin(a)
+            return torch.tensor([[c, 0, s], [0, 1, 0], [-s, 0, c]], dtype=torch.float64)
+
+        def rx(a):
+            c, s = np.cos(a), np.sin(a)
+            return torch.tensor([[1, 0, 0], [0, c, -s], [0, s, c]], dtype=torch.float64)
+
+        theta, alpha = 2.5, 0.4
+        root = torch.stack([ry(theta) @ rx(alpha), ry(theta) @ rx(np.pi - alpha)])
+        J0 = torch.tensor([[0.01, 0.9, -0.02]] * 2, dtype=torch.float64)
+        t = torch.tensor([[1.0, 0.05, -2.0]] * 2, dtype=torch.float64)
+        f = FR.frame_from_start(root, J0, t)
+        torch.testing.assert_close(f.c, torch.tensor([np.cos(theta), -np.cos(theta)], dtype=torch.float64))
+        torch.testing.assert_close(f.s, torch.tensor([np.sin(theta), -np.sin(theta)], dtype=torch.float64))
+        torch.testing.assert_close(f.origin, torch.tensor([[1.01, 0, -2.02]] * 2, dtype=torch.float64))
+        torch.testing.assert_close(FR.yaw_matrix(f), torch.stack([ry(-theta), ry(-theta - np.pi)]))
+        torch.testing.assert_close(FR.rotations_to_frame(f, root)[0], rx(alpha))
+        torch.testing.assert_close(FR.rotations_to_frame(f, root)[1], ry(-np.pi) @ rx(np.pi - alpha))
+        # A point at offset d (in the turned body's axes) from o lands at d.
+        d = torch.tensor([0.3, 1.2, 0.7], dtype=torch.float64)
+        torch.testing.assert_close(FR.points_to_frame(f[:1], f.origin[:1] + ry(theta) @ d), d[None])
+        torch.testing.assert_close(FR.directions_to_frame(f[:1], (ry(theta) @ d)[None]), d[None])
+        # transl: the pelvis J0 + t lands on the y axis, t' = (0, J0_y + t_y, 0) - J0.
+        torch.testing.assert_close(FR.transl_to_frame(f, t, J0), torch.tensor([[-0.01, 0.05, 0.02]] * 2, dtype=torch.float64))
 
     def test_torch_rig_matches_the_numpy_rig(self):
         """body.py's batched FK and LBS against the procedural generator's per-joint numpy rig:

@@ -6,8 +6,8 @@ What is mirrored, step by step (MODEL-SPEC sections 1, 3-7):
 
 - latents: Philox4x32-10 keyed by the seed, counter (stream low word, stage, block, stream high
   word), Box-Muller in double (runtime/philox.cpp), bit for bit;
-- `prepare`: the canonical frame (start pelvis on the ground, start facing along +z), the start
-  keyframe and the object's initial pose in it;
+- `prepare`: the canonical frame (start pelvis on the ground, start facing along +z; toho_train.frames,
+  as in training), the start keyframe and the object's initial pose in it;
 - stage 1 (object sampler), `object_placement` (t_final = t_init + t_off, R_final = R(r_off) R_init),
   BPS of the object points at the touch (initial) and the task (sampled) rotation, stage 2 (goal
   net, twice);
@@ -37,6 +37,8 @@ import torch
 from toho_ref.modules import Model, bps_encode, inbetween_input, matrix_to_rot6d, postprocess, rot6d_to_matrix
 
 from .body import Body, axis_angle_to_matrix, forward_kinematics, marker_positions, rest_joints
+from .frames import (frame_from_start, points_from_frame, points_to_frame, pose_from_frame, pose_to_frame,
+                     rotations_from_frame, rotations_to_frame, transl_from_frame, transl_to_frame)
 
 # ----------------------------------------------------------------------------------------------
 # Philox4x32-10 and the latents (runtime/philox.cpp)
@@ -171,78 +173,8 @@ def tau_spec_for(tau: np.ndarray) -> str:
 
 
 # ----------------------------------------------------------------------------------------------
-# yaw frames: the canonical frame and the segment frames (MODEL-SPEC sections 1, 5)
+# the rest pelvis (the frames themselves: toho_train.frames)
 # ----------------------------------------------------------------------------------------------
-
-@dataclass
-class YawFrame:
-    """x_local = Y (x_world - o), Y a rotation about +y turning the facing direction (the root's
-    z axis projected on the ground) to +z, o the pelvis on the ground (y = 0). Batched: c, s
-    [...], origin [..., 3] (torch)."""
-    c: torch.Tensor
-    s: torch.Tensor
-    origin: torch.Tensor
-
-    @classmethod
-    def from_root(cls, root: torch.Tensor, pelvis: torch.Tensor, transl: torch.Tensor) -> "YawFrame":
-        """root [..., 3, 3] (the root joint's rotation), pelvis = rest J_0 [..., 3], transl [..., 3]."""
-        fx, fz = root[..., 0, 2], root[..., 2, 2]
-        length = torch.sqrt(fx * fx + fz * fz)
-        ok = length > 1e-6
-        safe = torch.where(ok, length, torch.ones_like(length))
-        c = torch.where(ok, fz / safe, torch.ones_like(fz))
-        s = torch.where(ok, fx / safe, torch.zeros_like(fx))
-        p = pelvis + transl
-        origin = torch.stack([p[..., 0], torch.zeros_like(p[..., 1]), p[..., 2]], dim=-1)
-        return cls(c, s, origin)
-
-    def matrix(self) -> torch.Tensor:
-        """Y [..., 3, 3]."""
-        one, zero = torch.ones_like(self.c), torch.zeros_like(self.c)
-        return torch.stack([self.c, zero, -self.s, zero, one, zero, self.s, zero, self.c], -1).reshape(
-            *self.c.shape, 3, 3)
-
-    def _expand(self, x: torch.Tensor, extra: int):
-        Y = self.matrix()
-        o = self.origin
-        for _ in range(extra):
-            Y, o = Y.unsqueeze(-3), o.unsqueeze(-2)
-        return Y, o
-
-    def rotation_to_local(self, R: torch.Tensor, extra: int = 0) -> torch.Tensor:
-        Y, _ = self._expand(R, extra)
-        return Y @ R
-
-    def rotation_to_world(self, R: torch.Tensor, extra: int = 0) -> torch.Tensor:
-        Y, _ = self._expand(R, extra)
-        return Y.transpose(-1, -2) @ R
-
-    def point_to_local(self, p: torch.Tensor, extra: int = 0) -> torch.Tensor:
-        Y, o = self._expand(p, extra)
-        return ((p - o)[..., None, :] @ Y.transpose(-1, -2))[..., 0, :]
-
-    def point_to_world(self, p: torch.Tensor, extra: int = 0) -> torch.Tensor:
-        Y, o = self._expand(p, extra)
-        return (p[..., None, :] @ Y)[..., 0, :] + o
-
-    def transl_to_local(self, t: torch.Tensor, pelvis: torch.Tensor, extra: int = 0) -> torch.Tensor:
-        """SMPL-X transl: t_local = Y (J_0 + t - o) - J_0 (pelvis J_0 broadcast to t)."""
-        return self.point_to_local(t + pelvis, extra) - pelvis
-
-    def transl_to_world(self, t: torch.Tensor, pelvis: torch.Tensor, extra: int = 0) -> torch.Tensor:
-        return self.point_to_world(t + pelvis, extra) - pelvis
-
-    def pose_to_local(self, R: torch.Tensor, extra: int = 0) -> torch.Tensor:
-        """Local joint rotations [batch..., extra..., J, 3, 3]: only the root (joint 0) turns."""
-        out = R.clone()
-        out[..., 0, :, :] = self.rotation_to_local(R[..., 0, :, :], extra)
-        return out
-
-    def pose_to_world(self, R: torch.Tensor, extra: int = 0) -> torch.Tensor:
-        out = R.clone()
-        out[..., 0, :, :] = self.rotation_to_world(R[..., 0, :, :], extra)
-        return out
-
 
 def shaped_pelvis(body: Body, betas: torch.Tensor) -> torch.Tensor:
     """Rest J_0 [..., 3] for betas [..., 10]."""
@@ -399,16 +331,16 @@ class Pipeline:
         """Keyframes in any yaw frame (local rotations [B, J, 3, 3], transl [B, 3]), tau [B, T],
         rest pelvis [B, 3] -> (R [B, T, J, 3, 3], t [B, T, 3], y [B, T, out]) in that frame: the
         segment frame of keyframe 1, the inbetweener, back (generator.cpp's stage 3)."""
-        f = YawFrame.from_root(R_1[:, 0], pelvis, t_1)
-        R1s, RTs = f.pose_to_local(R_1), f.pose_to_local(R_T)
-        t1s, tTs = f.transl_to_local(t_1, pelvis), f.transl_to_local(t_T, pelvis)
+        f = frame_from_start(R_1[:, 0], pelvis, t_1)
+        R1s, RTs = pose_to_frame(f, R_1), pose_to_frame(f, R_T)
+        t1s, tTs = transl_to_frame(f, t_1, pelvis), transl_to_frame(f, t_T, pelvis)
         B, J = R_1.shape[0], R_1.shape[1]
         th1, thT = matrix_to_rot6d(R1s).reshape(B, 6 * J), matrix_to_rot6d(RTs).reshape(B, 6 * J)
         tau = torch.as_tensor(tau, dtype=torch.float64)
         y = self.model.inbetween(inbetween_input(th1, thT, t1s, tTs), tau)
         R, t = postprocess(y, th1, thT, t1s, tTs, tau, J, self.blend_tau)
-        R = f.pose_to_world(R, 1)
-        t = f.transl_to_world(t, pelvis[:, None, :], 1)
+        R = pose_from_frame(f.expand(tau.shape[-1]), R)
+        t = transl_from_frame(f.expand(tau.shape[-1]), t, pelvis[:, None, :])
         return R, t, y
 
     def generate(self, q: Request) -> Dict[str, np.ndarray]:
@@ -424,12 +356,12 @@ class Pipeline:
         pelvis = shaped_pelvis(body, betas)  # [1, 3]
 
         # prepare: the canonical frame
-        frame = YawFrame.from_root(R_start[:, 0], pelvis, t_start)
-        R_start_c = frame.pose_to_local(R_start)
-        t_start_c = frame.transl_to_local(t_start, pelvis)
+        frame = frame_from_start(R_start[:, 0], pelvis, t_start)
+        R_start_c = pose_to_frame(frame, R_start)
+        t_start_c = transl_to_frame(frame, t_start, pelvis)
         R_o = d64(q.object_rotation)[None]
-        R_oc = frame.rotation_to_local(R_o)
-        t_oc = frame.point_to_local(d64(q.object_translation)[None])
+        R_oc = rotations_to_frame(frame, R_o)
+        t_oc = points_to_frame(frame, d64(q.object_translation)[None])
         z_obj = d64(standard_normals(q.seed, q.stream, STAGE_OBJECT_SAMPLER, m["object_sampler"]["latent_dim"],
                                      q.temperature))[None]
         z_touch = d64(standard_normals(q.seed, q.stream, STAGE_GOAL_TOUCH, m["goal_net"]["latent_dim"], q.temperature))[None]
@@ -482,12 +414,13 @@ class Pipeline:
         skip = 1 if (not m_starts_at_zero or shared_touch) else 0
         keep = list(range(na)) + list(range(na + skip, rows))
         keep_t = torch.tensor(keep)
-        R_w = frame.pose_to_world(R_rows[keep_t][None], 1)[0]
-        t_w = frame.transl_to_world(t_rows[keep_t][None], pelvis[:, None], 1)[0]
-        j_w = frame.point_to_world(joints_c[keep_t][None], 2)[0]
-        obj_R = torch.cat([R_o.expand(na, 3, 3), frame.rotation_to_world(obj_R_m[None], 1)[0]])[keep_t]
+        n = len(keep)
+        R_w = pose_from_frame(frame.expand(n), R_rows[keep_t][None])[0]
+        t_w = transl_from_frame(frame.expand(n), t_rows[keep_t][None], pelvis[:, None])[0]
+        j_w = points_from_frame(frame.expand(n, J), joints_c[keep_t][None])[0]
+        obj_R = torch.cat([R_o.expand(na, 3, 3), rotations_from_frame(frame.expand(nm), obj_R_m[None])[0]])[keep_t]
         obj_t = torch.cat([d64(q.object_translation)[None].expand(na, 3),
-                           frame.point_to_world(obj_t_m[None], 1)[0]])[keep_t]
+                           points_from_frame(frame.expand(nm), obj_t_m[None])[0]])[keep_t]
         dur_a, dur_m = q.durations()
         taus = np.concatenate([tau_a, tau_m])[keep]
         segment = np.array([0] * na + [1] * nm, dtype=np.int32)[keep]
@@ -496,9 +429,9 @@ class Pipeline:
             "tau": taus, "segment": segment, "time": time,
             "rotations": R_w.numpy(), "translation": t_w.numpy(), "joints": j_w.numpy(),
             "object_rotation": obj_R.numpy(), "object_translation": obj_t.numpy(),
-            "markers": frame.point_to_world(markers_c[keep_t][None], 2)[0].numpy(),
-            "final_object_rotation": frame.rotation_to_world(R_final)[0].numpy(),
-            "final_object_translation": frame.point_to_world(t_final)[0].numpy(),
+            "markers": points_from_frame(frame.expand(n, markers_c.shape[1]), markers_c[keep_t][None])[0].numpy(),
+            "final_object_rotation": rotations_from_frame(frame, R_final)[0].numpy(),
+            "final_object_translation": points_from_frame(frame, t_final)[0].numpy(),
             # internals (canonical frame)
             "z_object": z_obj[0].numpy(), "z_touch": z_touch[0].numpy(), "z_task": z_task[0].numpy(),
             "goal_pose_6d": goal["pose"].numpy(), "goal_transl": goal["transl"].numpy(),
