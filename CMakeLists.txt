@@ -44,6 +44,11 @@ endif()
 add_compile_options(-ffp-contract=off)
 
 include(cmake/EmbedShaders.cmake)
+include(cmake/EmbedFile.cmake)
+# The default model `toho generate` runs (include/toho/default_model.hpp): compiled into the
+# library, re-embedded when the file changes.
+set(TOHO_DEFAULT_MODEL "${CMAKE_CURRENT_SOURCE_DIR}/models/toho-demo-procedural.safetensors" CACHE FILEPATH
+  "The toho-weights file embedded as the default model")
 # The procedural body's sources: their own list, kept next to them.
 include(runtime/body/procedural/sources.cmake)
 add_subdirectory(kernels)
@@ -89,6 +94,7 @@ add_library(toho
   weights_format/schema.cpp
   weights_format/model_file.cpp
   weights_format/init_weights.cpp
+  weights_format/default_model.cpp
   weights_format/npy.cpp
   weights_format/npz_reader.cpp
   weights_format/npz_writer.cpp
@@ -116,6 +122,7 @@ add_library(toho
   runtime/export/motion_json.cpp
 )
 add_library(toho::toho ALIAS toho)
+toho_embed_file(toho toho_default_model "${TOHO_DEFAULT_MODEL}")
 target_include_directories(toho
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

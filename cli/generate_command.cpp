@@ -1,6 +1,6 @@
-// `toho generate`: the main job. With no arguments it runs on embedded defaults (the default
-// model, the procedural body, a built-in mug, the model's first task) and writes the motion
-// as .glb, .npz and .json into ./toho-out.
+// `toho generate`: the main job. With no arguments it runs on embedded defaults (the embedded
+// default model, the procedural body standing on the ground, a built-in mug on a table ahead,
+// the model's first task) and writes the motion as .glb, .npz and .json into ./toho-out.
 #include <unistd.h>
 
 #include <chrono>
@@ -21,18 +21,23 @@ const char* const kGenerateHelp =
     "usage: toho generate [options]\n"
     "  Generates human-object interactions (object sampler, goal net, inbetweening, object motion)\n"
     "  and writes each as .glb (skinned body + object, animated), .npz (AMASS style) and .json.\n"
-    "  With no options: the default model, the procedural body, a built-in mug, the first task.\n"
+    "  With no options: the embedded default model, the procedural body standing on the ground at\n"
+    "  the origin facing +z, a built-in mug on a table 1.6 m ahead, the model's first task.\n"
     "\n"
-    "  --model FILE          toho-weights model (default: the embedded default model)\n"
+    "  --model FILE          toho-weights model (default: the embedded default model; toho info --default)\n"
     "  --body FILE.npz       a SMPL-X model file (default: the procedural body); --gender names it in the npz\n"
     "  --task NAME           one of the model's tasks (default: the first)\n"
     "  --object NAME|FILE    a built-in object (mug, bottle, box, bowl) or an .obj/.ply mesh or point cloud\n"
     "  --object-pose X,Y,Z[,RX,RY,RZ]  initial object translation (m) and axis-angle rotation (rad)\n"
+    "                        (default -0.15,0.92,1.6: on a table 0.87 m high ahead, a little to the right)\n"
     "  --betas B0,B1,...     up to 10 shape coefficients\n"
-    "  --start-pose FILE     start pose: .npz (AMASS poses/trans, frame 0) or .json (pose_axis_angle or pose_6d, translation)\n"
-    "  --frames N[,M]        frames of the approach [and manipulation] (default 64)\n"
-    "  --fps F               frame rate for --frames and the exports (default 30)\n"
-    "  --duration S[,T]      seconds of the approach [and manipulation]\n"
+    "  --start-pose P|FILE   start pose: a preset, stand (default, arms down) or rest (T-pose), or a file:\n"
+    "                        .npz (AMASS poses/trans, frame 0) or .json (pose_axis_angle or pose_6d, translation);\n"
+    "                        without a translation the body stands on the ground (lowest vertex at y = 0)\n"
+    "  --frames N[,M]        frames of the approach [and manipulation]\n"
+    "  --fps F               frame rate for --frames, --duration and the exports (default 30)\n"
+    "  --duration S[,T]      seconds of the approach [and manipulation] (default 3.15 each: the\n"
+    "                        default model's training segments, 64 frames at 20 fps; 96 frames at 30 fps)\n"
     "  --tau SPEC[;SPEC]     τ schedules (uniform:N, dense-start:N:Q, dense-end:N:Q, speed:S@N, curve:..., list:..., duration:S@F)\n"
     "  --seed N              latent seed (default 0)\n"
     "  --temperature T       scales the latents (default 1)\n"
@@ -46,6 +51,8 @@ const char* const kGenerateHelp =
     "  --quiet               no progress line;  --json  print a JSON summary on stdout\n";
 
 namespace {
+
+const char* const kDefaultSegmentSeconds = "3.15";
 
 struct Flags {
   std::string model, body, gender, requests_file, backend = "auto", device, out = "toho-out";
@@ -103,7 +110,11 @@ Flags parse_flags(const std::vector<std::string>& args) {
       f.defaults.betas = {};
       std::copy(v.begin(), v.end(), f.defaults.betas.begin());
     } else if (arg == "--start-pose") {
-      load_start_pose(value(), f.defaults.start_pose, f.defaults.start_translation);
+      try {
+        load_start_pose(value(), f.defaults);
+      } catch (const UsageError& e) {
+        throw UsageError(flag + ": " + e.what());
+      }
     } else if (arg == "--frames") {
       frames = value();
     } else if (arg == "--fps") {
@@ -153,7 +164,9 @@ Flags parse_flags(const std::vector<std::string>& args) {
       throw UsageError("toho generate: unknown option '" + arg + "' (see toho generate --help)");
     }
   }
-  // Schedules: --tau wins; else --frames / --duration at --fps.
+  // Schedules: --tau wins; else --frames / --duration at --fps; else each segment lasts as long
+  // as the default model's training segments (64 frames at 20 fps), sampled at --fps.
+  if (!frames && !duration && !tau) duration = kDefaultSegmentSeconds;
   if (frames) {
     const auto [a, m] = split_two(*frames, ',');
     for (const auto& n : {a, m}) parse_count(n, "toho generate: --frames", max_tau_frames);
@@ -179,16 +192,17 @@ Flags parse_flags(const std::vector<std::string>& args) {
   return f;
 }
 
-// The model when --model is not given: built in, so the main job needs no file.
-Model default_model() { return init_model(manifest_preset("demo"), 0); }
-
 }  // namespace
 
 int generate_command(const std::vector<std::string>& args) {
   const Flags f = parse_flags(args);
-  const Model model = f.model.empty() ? default_model() : load_model(f.model);
-  if (f.model.empty() && !f.quiet && !f.json_summary) {
-    std::cerr << "toho generate: model: the embedded default (demo preset, seeded weights: untrained)\n";
+  // The model when --model is not given: compiled into the library, so the main job needs no file.
+  const Model model = f.model.empty() ? load_default_model() : load_model(f.model);
+  const MotionModelInfo model_info{f.model.empty() ? std::string(default_model_name()) : f.model, f.model.empty(),
+                                   model.manifest.provenance};
+  if (!f.quiet && !f.json_summary) {
+    std::cerr << "toho generate: model: " << (f.model.empty() ? "the embedded default model " : "") << model_info.name
+              << " (" << model.manifest.provenance << ")\n";
   }
   BodyModel loaded;
   if (!f.body.empty()) {
@@ -196,7 +210,7 @@ int generate_command(const std::vector<std::string>& args) {
     if (!f.gender.empty()) loaded.gender = f.gender;
   }
   const BodyModel& body = f.body.empty() ? procedural_body() : loaded;
-  const std::vector<CliRequest> requests = build_requests(f.defaults, f.requests_file, model.manifest);
+  const std::vector<CliRequest> requests = build_requests(f.defaults, f.requests_file, model.manifest, body);
 
   // Outputs: refuse to overwrite before any work is done.
   std::vector<std::string> formats;
@@ -262,7 +276,10 @@ int generate_command(const std::vector<std::string>& args) {
   const std::vector<GeneratedMotion> motions = generator.generate(batch, options, &stats);
   if (progress) std::fprintf(stderr, "\n");
 
-  nlohmann::json summary = {{"backend", backend->name()}, {"seconds", stats.seconds}, {"outputs", nlohmann::json::array()}};
+  nlohmann::json summary = {{"model", {{"name", model_info.name}, {"embedded", model_info.embedded}, {"provenance", model_info.provenance}}},
+                             {"backend", backend->name()},
+                             {"seconds", stats.seconds},
+                             {"outputs", nlohmann::json::array()}};
   int failed = 0;
   for (size_t i = 0; i < requests.size(); ++i) {
     const GeneratedMotion& g = motions[i];
@@ -278,7 +295,8 @@ int generate_command(const std::vector<std::string>& args) {
       summary["outputs"].push_back(entry);
       continue;
     }
-    const MotionExportInput input{&g, &body, requests[i].request.betas, requests[i].request.object.get(), requests[i].name};
+    const MotionExportInput input{&g, &body, requests[i].request.betas, requests[i].request.object.get(), requests[i].name,
+                                  model_info};
     for (const auto& ext : formats) {
       const auto path = std::filesystem::path(f.out) / (requests[i].name + "." + ext);
       if (ext == "glb") write_glb(path, input);

@@ -1,6 +1,7 @@
 #include "cli/generate_request.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -86,10 +87,37 @@ std::vector<float> parse_floats(const std::string& text, const std::string& flag
   return values;
 }
 
-void load_start_pose(const std::string& path, std::vector<float>& pose_6d, std::array<float, 3>& translation) {
+std::vector<float> start_pose_preset(const std::string& name) {
+  if (name != "stand" && name != "rest") {
+    throw UsageError("'" + name + "' is not a start pose preset (stand, rest) or a .npz or .json file");
+  }
+  const std::vector<float> rotations = preset_pose(name);
+  std::vector<float> pose_6d;
+  for (size_t j = 0; j < kBodyJoints; ++j) {
+    Matrix3 r;
+    std::copy_n(rotations.begin() + static_cast<std::ptrdiff_t>(9 * j), 9, r.begin());
+    const auto r6 = rot6d_from_rotation(r);
+    pose_6d.insert(pose_6d.end(), r6.begin(), r6.end());
+  }
+  return pose_6d;
+}
+
+void load_start_pose(const std::string& spec, RequestDefaults& settings) {
+  const auto ends_with = [&](const char* suffix) {
+    const std::string_view s(suffix);
+    return spec.size() > s.size() && spec.compare(spec.size() - s.size(), s.size(), s) == 0;
+  };
+  const bool file = ends_with(".npz") || ends_with(".json") || std::filesystem::is_regular_file(spec);
+  settings.start_translation.reset();
+  settings.start_pose_source = spec;
+  if (!file) {
+    settings.start_pose = start_pose_preset(spec);
+    return;
+  }
+  const std::string& path = spec;
+  std::vector<float>& pose_6d = settings.start_pose;
   std::vector<float> axis_angle;
-  translation = {0, 0, 0};
-  if (path.size() > 4 && path.substr(path.size() - 4) == ".npz") {
+  if (ends_with(".npz")) {
     NpzReader npz = NpzReader::open(path);
     if (!npz.contains("poses")) throw Error(path + ": no 'poses' array (AMASS: poses (N, 165) axis-angle)");
     const NpyHeader h = npz.header("poses");
@@ -101,7 +129,8 @@ void load_start_pose(const std::string& path, std::vector<float>& pose_6d, std::
     if (npz.contains("trans")) {
       const auto trans = npy_to_float(npz.read("trans"), path + ": 'trans'");
       if (trans.size() < 3) throw Error(path + ": 'trans' holds fewer than 3 values");
-      std::copy_n(trans.begin(), 3, translation.begin());
+      settings.start_translation.emplace();
+      std::copy_n(trans.begin(), 3, settings.start_translation->begin());
     }
   } else {
     std::ifstream in(path);
@@ -112,7 +141,7 @@ void load_start_pose(const std::string& path, std::vector<float>& pose_6d, std::
     } catch (const json::parse_error& e) {
       throw Error(path + ": not valid JSON: " + e.what());
     }
-    if (j.contains("translation")) read_array(j["translation"], path + ": 'translation'", translation);
+    if (j.contains("translation")) read_array(j["translation"], path + ": 'translation'", settings.start_translation.emplace());
     if (j.contains("pose_6d")) {
       std::array<float, 330> six{};
       read_array(j["pose_6d"], path + ": 'pose_6d'", six);
@@ -134,8 +163,52 @@ void load_start_pose(const std::string& path, std::vector<float>& pose_6d, std::
   }
 }
 
+struct GroundContact::Impl {
+  std::unique_ptr<Backend> backend = make_cpu_backend();
+  BodyRig rig;
+  std::map<std::vector<float>, float> lowest;  // (betas, pose) -> the lowest vertex's y at transl 0
+  explicit Impl(const BodyModel& body) : rig(*backend, body) {}
+  Tensor upload(std::span<const float> values) {
+    Tensor t = backend->create_tensor(values.size());
+    backend->write(t, values);
+    return t;
+  }
+};
+
+GroundContact::GroundContact(const BodyModel& body) : body_(body) {}
+GroundContact::~GroundContact() = default;
+
+std::array<float, 3> GroundContact::translation(const std::array<float, kBodyShapes>& betas,
+                                                const std::vector<float>& pose_6d) {
+  if (pose_6d.size() != 6 * kBodyJoints) {
+    throw Error("the start pose has " + std::to_string(pose_6d.size()) + " values, expected " +
+                std::to_string(6 * kBodyJoints));
+  }
+  std::vector<float> key(betas.begin(), betas.end());
+  key.insert(key.end(), pose_6d.begin(), pose_6d.end());
+  if (!impl_) impl_ = std::make_unique<Impl>(body_);
+  const auto known = impl_->lowest.find(key);
+  if (known != impl_->lowest.end()) return {0.0f, -known->second, 0.0f};
+  Impl& d = *impl_;
+  const Tensor rot6d = d.upload(pose_6d);
+  Tensor rotations = d.backend->create_tensor(9 * kBodyJoints);
+  d.backend->rot6d_to_matrix({kBodyJoints}, {&rot6d, &rotations});
+  const BodyShapes shapes = d.rig.shape(d.upload(betas), 1, true);
+  const std::vector<InrPiece> pieces = {{0, 0, 1}};
+  const BodyFrames frames = d.rig.pose(shapes, pieces, 1, rotations, d.upload(std::vector<float>(3, 0.0f)), {false, true});
+  std::vector<float> vertices(frames.mesh.size());
+  d.backend->read(frames.mesh, vertices);
+  float lowest = vertices.at(1);
+  for (size_t v = 1; v < vertices.size(); v += 3) {
+    if (!std::isfinite(vertices[v])) throw Error("the posed body is not finite (a degenerate 6D rotation?)");
+    lowest = std::min(lowest, vertices[v]);
+  }
+  d.lowest.emplace(std::move(key), lowest);
+  return {0.0f, -lowest, 0.0f};
+}
+
 std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const std::string& jsonl_path,
-                                       const ModelManifest& manifest) {
+                                       const ModelManifest& manifest, const BodyModel& body) {
   std::vector<std::pair<RequestDefaults, std::string>> specs;  // (settings, where)
   if (jsonl_path.empty()) {
     specs.emplace_back(defaults, "the command line");
@@ -176,9 +249,13 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           s.betas = {};
           read_array(value, at, s.betas, 0);
         } else if (key == "start_pose") {
-          load_start_pose(text(), s.start_pose, s.start_translation);
+          try {
+            load_start_pose(text(), s);
+          } catch (const UsageError& e) {
+            throw UsageError(at + ": " + e.what());
+          }
         } else if (key == "start_translation") {
-          read_array(value, at, s.start_translation);
+          read_array(value, at, s.start_translation.emplace());
         } else if (key == "seed") {
           if (!value.is_number_unsigned()) throw UsageError(at + " must be a non-negative integer");
           s.seed = value.get<uint64_t>();
@@ -209,6 +286,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
   }
 
   std::map<std::string, std::shared_ptr<const ObjectShape>> objects;
+  GroundContact ground(body);
   std::vector<CliRequest> out;
   for (size_t i = 0; i < specs.size(); ++i) {
     const auto& [s, where] = specs[i];
@@ -225,7 +303,11 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     q.object_rotation = rotation_from_axis_angle(s.object_axis_angle);
     q.betas = s.betas;
     q.start_pose = s.start_pose;
-    q.start_translation = s.start_translation;
+    try {
+      q.start_translation = s.start_translation ? *s.start_translation : ground.translation(s.betas, s.start_pose);
+    } catch (const Error& e) {
+      throw Error(where + ": start pose: " + e.what());
+    }
     q.seed = s.seed;
     q.approach.tau = tau_and_duration(s.approach_tau, s.approach_duration, s.fps, q.approach.duration_seconds, where + ": approach");
     q.manipulation.tau = tau_and_duration(s.manipulation_tau, s.manipulation_duration, s.fps, q.manipulation.duration_seconds,
@@ -236,8 +318,9 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
                        {"object_translation", s.object_translation},
                        {"object_rotation_axis_angle", s.object_axis_angle},
                        {"betas", s.betas},
-                       {"start_translation", s.start_translation},
-                       {"start_pose", s.start_pose.empty() ? "rest" : "given"},
+                       {"start_translation", q.start_translation},
+                       {"start_on_ground", !s.start_translation.has_value()},
+                       {"start_pose", s.start_pose_source},
                        {"seed", s.seed},
                        {"approach", {{"tau", s.approach_tau}, {"frames", q.approach.tau.size()}, {"seconds", q.approach.duration_seconds}}},
                        {"manipulation",

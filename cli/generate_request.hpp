@@ -2,6 +2,7 @@
 // What `toho generate` runs: the requests as understood from the flags and a --requests
 // JSONL file, each with the settings its outputs need (name, frame rate) and a JSON echo.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,15 +17,26 @@ struct CliRequest {
   std::string understood;  // the request as understood, as JSON
 };
 
-// The defaults every request starts from (the flags), then overridden per JSONL line.
+// A start pose preset ("stand", "rest"; include/toho/body_pose.hpp) as 55 x 6 (6D rows).
+// Throws UsageError naming the presets for another name.
+std::vector<float> start_pose_preset(const std::string& name);
+
+// The defaults every request starts from (the flags), then overridden per JSONL line. They
+// match the procedural training data (docs/TRAINING.md): the human stands at the origin,
+// arms down, facing +z, feet on the ground (y = 0); the object is on a table ahead.
 struct RequestDefaults {
   std::string task;  // empty: the model's first task
   std::string object = "mug";  // a built-in name or a mesh path
-  std::array<float, 3> object_translation{0.0f, 0.9f, 0.45f};  // in front of the pelvis, at table height
+  // The mug's centre on a table 0.87 m high (as the training data's tables), 1.6 m ahead of the start (+z), 0.15 m to the body's right (-x),
+  // just off the straight path.
+  std::array<float, 3> object_translation{-0.15f, 0.92f, 1.60f};
   AxisAngle object_axis_angle{};
   std::array<float, kBodyShapes> betas{};
-  std::vector<float> start_pose;  // 55 x 6; empty: rest
-  std::array<float, 3> start_translation{};
+  std::string start_pose_source = "stand";  // a preset name or the file the pose came from
+  std::vector<float> start_pose = start_pose_preset("stand");  // 55 x 6
+  // SMPL-X transl; none: x = z = 0 and y standing the posed body on the ground (its lowest
+  // vertex at y = 0, for the request's body, betas and start pose; ground_translation).
+  std::optional<std::array<float, 3>> start_translation;
   uint64_t seed = 0;
   uint32_t variations = 1;
   std::string approach_tau = "64", manipulation_tau = "64";  // tau specs
@@ -34,14 +46,33 @@ struct RequestDefaults {
 
 // "x,y,z" and friends; throws UsageError naming the flag.
 std::vector<float> parse_floats(const std::string& text, const std::string& flag, size_t min_count, size_t max_count);
-// A start pose file: .npz (AMASS: poses (N,165) axis-angle and trans (N,3); frame 0) or .json
-// ({"pose_axis_angle": [165] | "pose_6d": [330], "translation": [3]}). Returns 55 x 6 and t.
-void load_start_pose(const std::string& path, std::vector<float>& pose_6d, std::array<float, 3>& translation);
+// A start pose: a preset (stand, rest), or a file: .npz (AMASS: poses (N,165) axis-angle and
+// trans (N,3); frame 0) or .json ({"pose_axis_angle": [165] | "pose_6d": [330], "translation":
+// [3]}). Sets the pose (55 x 6) and its source; the translation to the file's, or to none (on
+// the ground) for a preset or a file without one. Errors name the presets or the file.
+void load_start_pose(const std::string& spec, RequestDefaults& settings);
+
+// The SMPL-X transl that stands `body` with `betas` in `pose_6d` (55 x 6) on the ground: x = z
+// = 0, y = -(the lowest vertex of the posed mesh at transl 0), as the procedural training data
+// places its bodies. The mesh is skinned by the cpu backend's BodyRig (FK, pose correctives,
+// LBS); results are cached per (betas, pose).
+class GroundContact {
+ public:
+  explicit GroundContact(const BodyModel& body);
+  ~GroundContact();
+  std::array<float, 3> translation(const std::array<float, kBodyShapes>& betas, const std::vector<float>& pose_6d);
+
+ private:
+  struct Impl;
+  const BodyModel& body_;
+  std::unique_ptr<Impl> impl_;  // made on first use
+};
 
 // The requests of one run: from the defaults alone, or one per line of `jsonl_path` (each
 // line's keys override the defaults); every request repeated `variations` times with its own
-// latent stream. Objects are loaded once per distinct source. Errors name the line and key.
+// latent stream. Objects are loaded once per distinct source; a start translation left to its
+// default is put on the ground for `body`. Errors name the line and key.
 std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const std::string& jsonl_path,
-                                       const ModelManifest& manifest);
+                                       const ModelManifest& manifest, const BodyModel& body);
 
 }  // namespace toho::cli

@@ -17,7 +17,7 @@ constexpr const char* kHelp =
     "  devices    list the Vulkan devices and the one toho picks\n"
     "  selftest   check the linear kernel on a device against the cpu backend\n"
     "  init-weights  write a model file with seeded random weights\n"
-    "  info       validate a model file and describe it\n"
+    "  info       validate a model file (or the embedded default model) and describe it\n"
     "  body       describe a body model; write its skinned mesh (--obj) or the model (--npz)\n"
     "  object     describe an object; write its mesh and surface points (--npz)\n"
     "\n"

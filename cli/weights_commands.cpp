@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "toho/default_model.hpp"
 #include "toho/error.hpp"
 #include "toho/model.hpp"
 #include "weights_format/model_layout.hpp"
@@ -19,9 +20,10 @@ const char* const kInitWeightsHelp =
     "  --force    replace FILE if it exists\n";
 
 const char* const kInfoHelp =
-    "usage: toho info FILE [--json]\n"
+    "usage: toho info [FILE | --default] [--json]\n"
     "  Validates a model file and prints its manifest, the parameter count of each network,\n"
-    "  its size and the dtypes it stores.\n";
+    "  its size and the dtypes it stores. With --default or no FILE: the embedded default model,\n"
+    "  the one toho generate runs without --model.\n";
 
 namespace {
 
@@ -84,10 +86,12 @@ int init_weights_command(const std::vector<std::string>& args) {
 
 int info_command(const std::vector<std::string>& args) {
   std::string path;
-  bool json_output = false;
+  bool json_output = false, embedded = false;
   for (const auto& arg : args) {
     if (arg == "--json") {
       json_output = true;
+    } else if (arg == "--default") {
+      embedded = true;
     } else if (!arg.empty() && arg[0] == '-') {
       throw UsageError("toho info: unknown option '" + arg + "'");
     } else if (path.empty()) {
@@ -96,18 +100,22 @@ int info_command(const std::vector<std::string>& args) {
       throw UsageError("toho info: one FILE only (got '" + path + "' and '" + arg + "')");
     }
   }
-  if (path.empty()) throw UsageError("toho info: FILE is required");
-  const Model model = load_model(path);
+  if (embedded && !path.empty()) throw UsageError("toho info: give FILE or --default, not both");
+  embedded = path.empty();
+  const Model model = embedded ? load_default_model() : load_model(path);
+  // What the output names: the file, or the embedded one.
+  const std::string shown = embedded ? "the embedded default model (" + std::string(default_model_name()) + ")" : path;
   std::map<std::string, uint64_t> dtype_counts;
   for (const auto& [name, tensor] : model.tensors) ++dtype_counts[storage_name(tensor.stored_as)];
   const auto sizes = network_sizes(model.manifest);
   uint64_t total = 0;
   for (const auto& s : sizes) total += s.parameters;
-  const uint64_t bytes = std::filesystem::file_size(path);
+  const uint64_t bytes = embedded ? default_model_bytes().size() : std::filesystem::file_size(path);
 
   if (json_output) {
     nlohmann::json out;
-    out["file"] = path;
+    out["file"] = embedded ? std::string(default_model_name()) : path;
+    out["embedded"] = embedded;
     out["bytes"] = bytes;
     out["manifest"] = nlohmann::json::parse(model.manifest.to_json());
     for (const auto& s : sizes) out["networks"][s.network] = {{"tensors", s.tensors}, {"parameters", s.parameters}};
@@ -116,7 +124,7 @@ int info_command(const std::vector<std::string>& args) {
     std::cout << out.dump(2) << "\n";
     return 0;
   }
-  std::cout << path << ": " << bytes << " bytes, " << model.tensors.size() << " tensors, " << total << " parameters\n"
+  std::cout << shown << ": " << bytes << " bytes, " << model.tensors.size() << " tensors, " << total << " parameters\n"
             << "provenance: " << model.manifest.provenance << "\n"
             << "manifest:\n" << nlohmann::json::parse(model.manifest.to_json()).dump(2) << "\n"
             << "networks:\n";

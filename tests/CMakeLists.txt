@@ -59,7 +59,8 @@ set_tests_properties(smplx.synthetic PROPERTIES FIXTURES_SETUP synthetic_smplx)
 target_compile_definitions(inbetween_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(decoder_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(weights_test PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(weights_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(weights_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TOHO_DEFAULT_MODEL="${TOHO_DEFAULT_MODEL}")
 
 # The fuzzer: the weights parser and schema check built with clang, libFuzzer, ASan and UBSan,
 # run for a fixed number of inputs from the hostile corpus and the fixture model (label fuzz).
@@ -194,6 +195,37 @@ set_tests_properties(cli.generate_bad_requests_line PROPERTIES PASS_REGULAR_EXPR
 add_test(NAME cli.generate_usage_error_status COMMAND sh -c "${cli} generate --frames 0x5 2>/dev/null; test $? -eq 2")
 add_test(NAME cli.generate_error_status
   COMMAND sh -c "${cli} generate --backend cpu --object /no/such/mesh.obj 2>/dev/null; test $? -eq 1")
+# The embedded default model (include/toho/default_model.hpp): generate runs it without --model
+# and says so; info describes it.
+get_filename_component(default_model_name "${TOHO_DEFAULT_MODEL}" NAME)
+string(REPLACE "." "\\." default_model_regex "${default_model_name}")
+add_test(NAME cli.generate_embedded_model
+  COMMAND ${cli} generate --backend cpu --frames 5 --format json --out generate_embedded --force --json
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.generate_embedded_model PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"model\": {[ \n]*\"embedded\": true,[ \n]*\"name\": \"${default_model_regex}\"")
+add_test(NAME cli.generate_model_flag_overrides
+  COMMAND ${cli} generate --backend cpu --frames 5 --format json --out generate_model_flag --force --json
+          --model ${CMAKE_CURRENT_BINARY_DIR}/cli_model.safetensors
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.generate_model_flag_overrides PROPERTIES FIXTURES_REQUIRED cli_model
+  PASS_REGULAR_EXPRESSION "\"embedded\": false,[ \n]*\"name\": \"[^\"]*cli_model\\.safetensors\"")
+add_test(NAME cli.info_default COMMAND ${cli} info --default)
+add_test(NAME cli.info_no_file COMMAND ${cli} info)
+set_tests_properties(cli.info_default cli.info_no_file PROPERTIES PASS_REGULAR_EXPRESSION
+  "^the embedded default model \\(${default_model_regex}\\): [0-9]+ bytes.*inbetween: [0-9]+ parameters")
+add_test(NAME cli.info_default_json COMMAND ${cli} info --default --json)
+set_tests_properties(cli.info_default_json PROPERTIES PASS_REGULAR_EXPRESSION "\"embedded\": true,[ \n]*\"file\": \"${default_model_regex}\"")
+add_test(NAME cli.info_default_and_file COMMAND ${cli} info --default m.safetensors)
+set_tests_properties(cli.info_default_and_file PROPERTIES PASS_REGULAR_EXPRESSION "give FILE or --default, not both")
+# Start poses: the presets stand and rest, files; the default translation on the ground.
+add_test(NAME cli.generate_start_pose
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/start_pose_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/generate_start_pose)
+set_tests_properties(cli.generate_start_pose PROPERTIES PASS_REGULAR_EXPRESSION "start pose checks passed")
+add_test(NAME cli.generate_bad_start_pose COMMAND ${cli} generate --backend cpu --start-pose sit)
+set_tests_properties(cli.generate_bad_start_pose PROPERTIES
+  PASS_REGULAR_EXPRESSION "--start-pose: 'sit' is not a start pose preset \\(stand, rest\\) or a \\.npz or \\.json file")
+add_test(NAME cli.generate_bad_start_pose_status COMMAND sh -c "${cli} generate --start-pose sit 2>/dev/null; test $? -eq 2")
 add_test(NAME cli.generate_help COMMAND ${cli} generate --help)
 set_tests_properties(cli.generate_help PROPERTIES PASS_REGULAR_EXPRESSION "--variations N")
 

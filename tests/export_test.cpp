@@ -551,9 +551,16 @@ TEST_F(ExportTest, MotionJsonHoldsEveryFrameAndTheRequest) {
     EXPECT_EQ(data["contacts"].size(), m.frames);
     EXPECT_EQ(d["contact_names"][0], "left_heel");
   }
-  // Without a request, "request" is null.
+  // Without a request, "request" is null; without a model name, "model" is.
+  EXPECT_TRUE(d["model"].is_null());
   write_motion_json(path, input_for(g), kFrameRate);
   EXPECT_TRUE(json::parse(read_text(path))["request"].is_null());
+  // The model that ran, as the caller names it.
+  MotionExportInput named = input_for(g);
+  named.model = {"toho-demo-procedural.safetensors", true, "trained: test"};
+  write_motion_json(path, named, kFrameRate);
+  EXPECT_EQ(json::parse(read_text(path))["model"],
+            json({{"name", "toho-demo-procedural.safetensors"}, {"embedded", true}, {"provenance", "trained: test"}}));
 }
 
 }  // namespace

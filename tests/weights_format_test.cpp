@@ -5,9 +5,12 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "tests/expect_error.hpp"
+#include "toho/default_model.hpp"
 #include "toho/error.hpp"
 #include "toho/model.hpp"
 #include "weights_format/model_layout.hpp"
@@ -259,6 +262,42 @@ TEST(Model, PythonWrittenFixtureLoadsAndRoundTripsByteForByte) {
     EXPECT_TRUE(x.size() == y.size() && std::equal(x.begin(), x.end(), y.begin())) << entry.name;
   }
   std::filesystem::remove(copy);
+}
+
+// The default model compiled into the library (cmake/EmbedFile.cmake): byte for byte the file
+// it was built from, and a valid model. Its values are not checked: the file is retrained.
+TEST(DefaultModel, IsTheEmbeddedFileByteForByteAndLoads) {
+  const auto bytes = default_model_bytes();
+  std::ifstream in(TOHO_DEFAULT_MODEL, std::ios::binary);
+  ASSERT_TRUE(in) << TOHO_DEFAULT_MODEL;
+  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(bytes.size(), file.size());
+  EXPECT_EQ(std::memcmp(bytes.data(), file.data(), file.size()), 0);
+  EXPECT_EQ(std::filesystem::path(TOHO_DEFAULT_MODEL).filename().string(), default_model_name());
+
+  const Model embedded = load_default_model();
+  const Model from_file = load_model(TOHO_DEFAULT_MODEL);
+  EXPECT_EQ(embedded.manifest.to_json(), from_file.manifest.to_json());
+  ASSERT_EQ(embedded.tensors.size(), expected_tensors(embedded.manifest).size());
+  for (const auto& [name, tensor] : from_file.tensors) {
+    const auto it = embedded.tensors.find(name);
+    ASSERT_NE(it, embedded.tensors.end()) << name;
+    EXPECT_EQ(it->second.values, tensor.values) << name;
+  }
+}
+
+TEST(DefaultModel, InMemoryErrorsNameTheSource) {
+  const auto bytes = default_model_bytes();
+  try {
+    load_model(bytes.first(bytes.size() - 1), "the embedded default model");
+    ADD_FAILURE() << "a truncated image loaded";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.rfind("the embedded default model: tensor '", 0), 0u) << message;
+    EXPECT_NE(message.find("(truncated file?)"), std::string::npos) << message;
+  }
+  expect_error_containing([&] { load_model(bytes.first(4), "the embedded default model"); },
+                          "the embedded default model: file has 4 bytes");
 }
 
 TEST(Model, NetworkSizesCountEveryParameter) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+#include <span>
 #include <nlohmann/json.hpp>
 
 #include "toho/error.hpp"
@@ -33,6 +35,23 @@ TEST_P(HostileFile, GivesOneClearError) {
     const std::string message = e.what();
     EXPECT_NE(message.find(expected), std::string::npos) << "message: " << message;
     EXPECT_EQ(message.rfind(path, 0), 0u) << "the message should start with the file: " << message;
+  }
+}
+
+// The same checks on a file image in memory (load_model(bytes, source), as the embedded
+// default model is loaded): the same message, naming the source instead of the path.
+TEST_P(HostileFile, GivesTheSameErrorFromMemory) {
+  const auto& [file, expected] = GetParam();
+  std::ifstream in(kHostileDir + file, std::ios::binary);
+  const std::string contents((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string source = "the embedded default model";
+  try {
+    load_model(std::as_bytes(std::span(contents.data(), contents.size())), source);
+    FAIL() << file << " loaded from memory without an error";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(expected), std::string::npos) << "message: " << message;
+    EXPECT_EQ(message.rfind(source + ": ", 0), 0u) << "the message should start with the source: " << message;
   }
 }
 

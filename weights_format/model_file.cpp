@@ -68,25 +68,31 @@ ModelManifest check_model_layout(const SafetensorsLayout& layout, const std::str
 
 }  // namespace weights
 
-Model load_model(const std::string& path) {
-  const weights::SafetensorsFile file(path);
+Model load_model(std::span<const std::byte> image, const std::string& source) {
+  const weights::SafetensorsLayout layout = weights::parse_safetensors(image, source);
   Model model;
-  model.manifest = weights::check_model_layout(file.layout(), path);
-  for (const auto& entry : file.layout().tensors) {
+  model.manifest = weights::check_model_layout(layout, source);
+  for (const auto& entry : layout.tensors) {
     HostTensor tensor;
     tensor.shape = entry.shape;
     tensor.stored_as = weights::storage_type(entry.dtype);
     tensor.values.resize(entry.elements());
-    weights::decode_to_f32(entry.dtype, file.bytes(entry), tensor.values);
+    weights::decode_to_f32(entry.dtype, image.subspan(layout.data_offset + entry.begin, entry.end - entry.begin),
+                           tensor.values);
     for (size_t i = 0; i < tensor.values.size(); ++i) {
       if (!std::isfinite(tensor.values[i])) {
-        throw Error(path + ": tensor '" + entry.name + "' element " + std::to_string(i) + " is " +
+        throw Error(source + ": tensor '" + entry.name + "' element " + std::to_string(i) + " is " +
                     (std::isnan(tensor.values[i]) ? "NaN" : "infinite") + "; every weight must be finite");
       }
     }
     model.tensors.emplace(entry.name, std::move(tensor));
   }
   return model;
+}
+
+Model load_model(const std::string& path) {
+  const weights::MappedFile file(path);
+  return load_model(file.bytes(), path);
 }
 
 void save_model(const Model& model, const std::string& path, StorageType storage) {

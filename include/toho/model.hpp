@@ -1,8 +1,10 @@
 #pragma once
 // A TOHO model: its manifest (every hyperparameter of ../shared/MODEL-SPEC.md) and its weights,
 // read from and written to one toho-weights file (docs/WEIGHTS.md).
+#include <cstddef>
 #include <cstdint>
 #include <map>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,6 +71,9 @@ struct Model {
 // Reads, validates (container, manifest, schema, finite values) and converts to fp32. Every
 // problem is one toho::Error naming the file and the tensor or key.
 Model load_model(const std::string& path);
+// The same from a whole file image in memory (the checks are those of load_model(path));
+// `source` names the image in errors, e.g. "the embedded default model".
+Model load_model(std::span<const std::byte> image, const std::string& source);
 // Writes every tensor as `storage`, atomically. The tensors must match the manifest's schema.
 void save_model(const Model& model, const std::string& path, StorageType storage = StorageType::f32);
 // Seeded random weights with PyTorch's default init (Linear: U(-1/sqrt(in), 1/sqrt(in)) for

@@ -21,12 +21,20 @@
 
 namespace toho {
 
+// Which model made a motion: the JSON export's "model" (null when the name is empty).
+struct MotionModelInfo {
+  std::string name;        // the file it was loaded from, or the embedded default model's file name
+  bool embedded = false;   // the library's embedded default model (include/toho/default_model.hpp)
+  std::string provenance;  // the manifest's
+};
+
 struct MotionExportInput {
   const GeneratedMotion* motion = nullptr;  // frames >= 1, no error, every array sized for its frames
   const BodyModel* body = nullptr;          // the body the motion was generated with
   std::array<float, kBodyShapes> betas{};   // the request's shape
   const ObjectShape* object = nullptr;      // null: no object in the glTF (the npz and JSON keep its pose)
   std::string name;                         // names the glTF scene and animation, e.g. "request_0"
+  MotionModelInfo model;                    // the JSON export's "model"
 };
 
 void write_glb(const std::filesystem::path& path, const MotionExportInput& input);

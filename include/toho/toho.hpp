@@ -8,6 +8,7 @@
 #include "toho/context.hpp"
 #include "toho/device_caps.hpp"
 #include "toho/decoder.hpp"
+#include "toho/default_model.hpp"
 #include "toho/error.hpp"
 #include "toho/generator.hpp"
 #include "toho/inbetween.hpp"

@@ -69,6 +69,10 @@ void write_motion_json(const std::filesystem::path& path, const MotionExportInpu
   } catch (const Error& e) {
     throw Error(path.string() + ": " + e.what());
   }
+  document["model"] = input.model.name.empty() ? json(nullptr)
+                                                : json{{"name", input.model.name},
+                                                       {"embedded", input.model.embedded},
+                                                       {"provenance", input.model.provenance}};
   json betas = json::array();
   for (const float b : input.betas) betas.push_back(number(b));
   document["body"] = {{"name", body.name}, {"gender", body.gender}, {"betas", betas}};

@@ -11,7 +11,17 @@ rm -rf "$work"
 "$toho" generate --backend "$backend" --frames 24,20 --seed 7 --out "$work" --quiet
 # 24 approach frames + 20 manipulation frames, the shared touch frame once: 43 frames.
 /usr/bin/python3 "$source_dir/tests/export/check_amass_npz.py" "$work/request_0.npz" 43 30 --object mug
-/usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['frames'] == 43, d['frames']" "$work/request_0.json"
+# The defaults: the embedded model, the stand pose with the feet on the ground, the mug on a table ahead.
+/usr/bin/python3 - "$work/request_0.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["frames"] == 43, d["frames"]
+assert d["model"]["embedded"] is True and d["model"]["name"].endswith(".safetensors"), d["model"]
+r = d["request"]
+assert r["start_pose"] == "stand" and r["start_on_ground"] is True, r
+assert 0.5 < r["start_translation"][1] < 1.5, r["start_translation"]
+assert [round(v, 5) for v in r["object_translation"]] == [-0.15, 0.92, 1.6], r["object_translation"]
+PY
 status=0
 "$source_dir/scripts/install-gltf-validator.sh" || status=$?
 if [ "$status" -eq 77 ]; then
