@@ -9,8 +9,13 @@ work=$3
 backend=$4
 rm -rf "$work"
 "$toho" generate --backend "$backend" --frames 24,20 --seed 7 --out "$work" --quiet
-# 24 approach frames + 20 manipulation frames, the shared touch frame once: 43 frames.
-/usr/bin/python3 "$source_dir/tests/export/check_amass_npz.py" "$work/request_0.npz" 43 30 --object mug
+# 24 approach frames + 20 manipulation frames, the shared touch frame once: 43 frames. The npz
+# holds foot contacts when the embedded model has a contact head.
+contacts=$("$toho" info --default --json | /usr/bin/python3 -c \
+  'import json, sys; ib = json.load(sys.stdin)["manifest"]["inbetween"]; print(ib["contact_markers"] if ib["contact_head"] else 0)')
+if [ "$contacts" -gt 0 ]; then contact_flag="--contacts $contacts"; else contact_flag=""; fi
+# shellcheck disable=SC2086
+/usr/bin/python3 "$source_dir/tests/export/check_amass_npz.py" "$work/request_0.npz" 43 30 --object mug $contact_flag
 # The defaults: the embedded model, the stand pose with the feet on the ground, the mug on a table ahead.
 /usr/bin/python3 - "$work/request_0.json" <<'PY'
 import json, sys
