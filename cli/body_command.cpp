@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/option_reader.hpp"
 #include "toho/toho.hpp"
 #include "weights_format/safetensors.hpp"
 
@@ -94,46 +95,38 @@ int body_command(const std::vector<std::string>& args) {
   std::optional<std::filesystem::path> marker_file;
   std::vector<float> betas(kBodyShapes, 0.0f);
   bool force = false, json = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError("toho body: " + arg + " needs a value");
-      return args[++i];
-    };
-    if (arg == "--body") {
-      source = value();
-    } else if (arg == "--markers") {
-      marker_file = value();
-    } else if (arg == "--betas") {
-      betas = parse_betas(value());
-    } else if (arg == "--pose") {
-      pose_name = value();
+  OptionReader r("toho body", args);
+  while (r.next()) {
+    if (r.is("--body")) {
+      source = r.value();
+    } else if (r.is("--markers")) {
+      marker_file = r.value();
+    } else if (r.is("--betas")) {
+      betas = parse_betas(r.value());
+    } else if (r.is("--pose")) {
+      pose_name = r.value();
       if (pose_name != "rest" && pose_name != "stand" && pose_name != "demo") {
         throw UsageError("toho body: --pose must be rest, stand or demo, not '" + pose_name + "'");
       }
-    } else if (arg == "--backend") {
-      backend_name = value();
+    } else if (r.is("--backend")) {
+      backend_name = r.value();
       if (backend_name != "cpu" && backend_name != "vulkan") {
         throw UsageError("toho body: --backend must be cpu or vulkan, not '" + backend_name + "'");
       }
-    } else if (arg == "--obj") {
-      obj_path = value();
-    } else if (arg == "--npz") {
-      npz_path = value();
-    } else if (arg == "--force") {
+    } else if (r.is("--obj")) {
+      obj_path = r.value();
+    } else if (r.is("--npz")) {
+      npz_path = r.value();
+    } else if (r.is("--force")) {
       force = true;
-    } else if (arg == "--json") {
+    } else if (r.is("--json")) {
       json = true;
     } else {
-      throw UsageError("toho body: unknown option '" + arg + "'");
+      r.unknown();
     }
   }
   if (marker_file && source == "procedural") throw UsageError("toho body: --markers applies to a SMPL-X --body file");
-  for (const std::string& path : {obj_path, npz_path}) {
-    if (!path.empty() && std::filesystem::exists(path) && !force) {
-      throw UsageError("toho body: " + path + " exists; pass --force to overwrite it");
-    }
-  }
+  for (const std::string& path : {obj_path, npz_path}) refuse_overwrite("toho body", path, force);
 
   BodyModel loaded;
   if (source != "procedural") loaded = load_smplx(source, {marker_file});

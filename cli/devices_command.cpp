@@ -5,6 +5,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/device_json.hpp"
+#include "cli/option_reader.hpp"
 #include "toho/toho.hpp"
 
 namespace toho::cli {
@@ -25,11 +26,12 @@ std::string yes_no(bool value) { return value ? "yes" : "no"; }
 
 int devices_command(const std::vector<std::string>& args) {
   bool json = false;
-  for (const auto& arg : args) {
-    if (arg == "--json") {
+  OptionReader r("toho devices", args);
+  while (r.next()) {
+    if (r.is("--json")) {
       json = true;
     } else {
-      throw UsageError("toho devices: unknown option '" + arg + "'");
+      r.unknown();
     }
   }
   const auto devices = list_devices();

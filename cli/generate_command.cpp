@@ -12,6 +12,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/generate_request.hpp"
+#include "cli/option_reader.hpp"
 #include "toho/motion_export.hpp"
 #include "toho/toho.hpp"
 
@@ -78,90 +79,86 @@ std::pair<std::string, std::string> split_two(const std::string& text, char sepa
 Flags parse_flags(const std::vector<std::string>& args) {
   Flags f;
   std::optional<std::string> frames, duration, tau;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError("toho generate: " + arg + " needs a value");
-      return args[++i];
-    };
-    const std::string flag = "toho generate: " + arg;
-    if (arg == "--model") {
-      f.model = value();
-    } else if (arg == "--body") {
-      f.body = value();
-    } else if (arg == "--gender") {
-      f.gender = value();
+  OptionReader r("toho generate", args, " (see toho generate --help)");
+  while (r.next()) {
+    const std::string flag = "toho generate: " + r.arg();
+    if (r.is("--model")) {
+      f.model = r.value();
+    } else if (r.is("--body")) {
+      f.body = r.value();
+    } else if (r.is("--gender")) {
+      f.gender = r.value();
       if (f.gender != "neutral" && f.gender != "male" && f.gender != "female") {
         throw UsageError(flag + " must be neutral, male or female, not '" + f.gender + "'");
       }
-    } else if (arg == "--task") {
-      f.defaults.task = value();
-    } else if (arg == "--object") {
-      f.defaults.object = value();
-    } else if (arg == "--object-pose") {
-      const auto v = parse_floats(value(), flag, 3, 6);
+    } else if (r.is("--task")) {
+      f.defaults.task = r.value();
+    } else if (r.is("--object")) {
+      f.defaults.object = r.value();
+    } else if (r.is("--object-pose")) {
+      const auto v = parse_floats(r.value(), flag, 3, 6);
       f.defaults.object_translation = {v[0], v[1], v[2]};
       if (v.size() > 3) {
         if (v.size() != 6) throw UsageError(flag + " takes 3 or 6 numbers");
         f.defaults.object_axis_angle = {v[3], v[4], v[5]};
       }
-    } else if (arg == "--betas") {
-      const auto v = parse_floats(value(), flag, 1, kBodyShapes);
+    } else if (r.is("--betas")) {
+      const auto v = parse_floats(r.value(), flag, 1, kBodyShapes);
       f.defaults.betas = {};
       std::copy(v.begin(), v.end(), f.defaults.betas.begin());
-    } else if (arg == "--start-pose") {
+    } else if (r.is("--start-pose")) {
       try {
-        load_start_pose(value(), f.defaults);
+        load_start_pose(r.value(), f.defaults);
       } catch (const UsageError& e) {
         throw UsageError(flag + ": " + e.what());
       }
-    } else if (arg == "--frames") {
-      frames = value();
-    } else if (arg == "--fps") {
-      const auto v = parse_floats(value(), flag, 1, 1);
+    } else if (r.is("--frames")) {
+      frames = r.value();
+    } else if (r.is("--fps")) {
+      const auto v = parse_floats(r.value(), flag, 1, 1);
       if (!(v[0] > 0) || v[0] > 10000) throw UsageError(flag + " must be in (0, 10000]");
       f.defaults.fps = v[0];
-    } else if (arg == "--duration") {
-      duration = value();
-    } else if (arg == "--tau") {
-      tau = value();
-    } else if (arg == "--seed") {
-      f.defaults.seed = parse_count(value(), flag, ~0ull >> 1);
-    } else if (arg == "--temperature") {
-      const auto v = parse_floats(value(), flag, 1, 1);
+    } else if (r.is("--duration")) {
+      duration = r.value();
+    } else if (r.is("--tau")) {
+      tau = r.value();
+    } else if (r.is("--seed")) {
+      f.defaults.seed = parse_count(r.value(), flag, ~0ull >> 1);
+    } else if (r.is("--temperature")) {
+      const auto v = parse_floats(r.value(), flag, 1, 1);
       if (v[0] < 0) throw UsageError(flag + " must be >= 0");
       f.temperature = v[0];
-    } else if (arg == "--variations") {
-      f.defaults.variations = static_cast<uint32_t>(parse_count(value(), flag, 10000));
+    } else if (r.is("--variations")) {
+      f.defaults.variations = static_cast<uint32_t>(parse_count(r.value(), flag, 10000));
       if (f.defaults.variations == 0) throw UsageError(flag + " must be at least 1");
-    } else if (arg == "--requests") {
-      f.requests_file = value();
-    } else if (arg == "--backend") {
-      f.backend = value();
+    } else if (r.is("--requests")) {
+      f.requests_file = r.value();
+    } else if (r.is("--backend")) {
+      f.backend = r.value();
       if (f.backend != "vulkan" && f.backend != "cpu" && f.backend != "auto") {
         throw UsageError(flag + " must be vulkan, cpu or auto, not '" + f.backend + "'");
       }
-    } else if (arg == "--device") {
-      f.device = value();
-    } else if (arg == "--out") {
-      f.out = value();
-    } else if (arg == "--format") {
+    } else if (r.is("--device")) {
+      f.device = r.value();
+    } else if (r.is("--out")) {
+      f.out = r.value();
+    } else if (r.is("--format")) {
       f.glb = f.npz = f.json = false;
-      std::stringstream stream(value());
+      std::stringstream stream(r.value());
       for (std::string item; std::getline(stream, item, ',');) {
         if (item == "glb") f.glb = true;
         else if (item == "npz") f.npz = true;
         else if (item == "json") f.json = true;
         else throw UsageError(flag + ": unknown format '" + item + "' (glb, npz, json)");
       }
-    } else if (arg == "--force") {
+    } else if (r.is("--force")) {
       f.force = true;
-    } else if (arg == "--quiet") {
+    } else if (r.is("--quiet")) {
       f.quiet = true;
-    } else if (arg == "--json") {
+    } else if (r.is("--json")) {
       f.json_summary = true;
     } else {
-      throw UsageError("toho generate: unknown option '" + arg + "' (see toho generate --help)");
+      r.unknown();
     }
   }
   // Schedules: --tau wins; else --frames / --duration at --fps; else each segment lasts as long
@@ -218,14 +215,9 @@ int generate_command(const std::vector<std::string>& args) {
   if (f.npz) formats.push_back("npz");
   if (f.json) formats.push_back("json");
   std::filesystem::create_directories(f.out);
-  if (!f.force) {
-    for (const auto& r : requests) {
-      for (const auto& ext : formats) {
-        const auto path = std::filesystem::path(f.out) / (r.name + "." + ext);
-        if (std::filesystem::exists(path)) {
-          throw UsageError("toho generate: " + path.string() + " exists; pass --force to overwrite it");
-        }
-      }
+  for (const auto& r : requests) {
+    for (const auto& ext : formats) {
+      refuse_overwrite("toho generate", std::filesystem::path(f.out) / (r.name + "." + ext), f.force);
     }
   }
 

@@ -2,12 +2,12 @@
 // --npz, writes its mesh and the surface points its BPS feature is computed from.
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli/commands.hpp"
+#include "cli/option_reader.hpp"
 #include "toho/toho.hpp"
 
 namespace toho::cli {
@@ -24,14 +24,10 @@ int object_command(const std::vector<std::string>& args) {
   std::string source, npz_path;
   ObjectLoadOptions options;
   bool force = false, json = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError("toho object: " + arg + " needs a value");
-      return args[++i];
-    };
-    if (arg == "--scale") {
-      const std::string& text = value();
+  OptionReader r("toho object", args);
+  while (r.next()) {
+    if (r.is("--scale")) {
+      const std::string& text = r.value();
       size_t used = 0;
       try {
         options.scale = std::stof(text, &used);
@@ -41,24 +37,18 @@ int object_command(const std::vector<std::string>& args) {
       if (used != text.size() || !std::isfinite(options.scale) || options.scale <= 0) {
         throw UsageError("toho object: --scale must be a positive number, not '" + text + "'");
       }
-    } else if (arg == "--npz") {
-      npz_path = value();
-    } else if (arg == "--force") {
+    } else if (r.is("--npz")) {
+      npz_path = r.value();
+    } else if (r.is("--force")) {
       force = true;
-    } else if (arg == "--json") {
+    } else if (r.is("--json")) {
       json = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      throw UsageError("toho object: unknown option '" + arg + "'");
-    } else if (source.empty()) {
-      source = arg;
-    } else {
-      throw UsageError("toho object: one object at a time, got '" + source + "' and '" + arg + "'");
+    } else if (!r.take_positional(source)) {
+      throw UsageError("toho object: one object at a time, got '" + source + "' and '" + r.arg() + "'");
     }
   }
   if (source.empty()) throw UsageError("toho object: name a built-in object or a mesh file (see --help)");
-  if (!npz_path.empty() && std::filesystem::exists(npz_path) && !force) {
-    throw UsageError("toho object: " + npz_path + " exists; pass --force to overwrite it");
-  }
+  refuse_overwrite("toho object", npz_path, force);
   const auto names = builtin_object_names();
   const bool builtin = std::find(names.begin(), names.end(), source) != names.end();
   const ObjectShape shape = builtin ? builtin_object(source, options) : load_object(source, options);

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "cli/option_reader.hpp"
 #include "toho/toho.hpp"
 
 namespace toho::cli {
@@ -28,18 +29,14 @@ std::vector<LinearVariant> parse_variants(const std::string& value) {
 int selftest_command(const std::vector<std::string>& args) {
   ContextOptions options;
   std::vector<LinearVariant> variants{LinearVariant::automatic};
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError("toho selftest: " + arg + " needs a value");
-      return args[++i];
-    };
-    if (arg == "--device") {
-      options.device_selector = value();
-    } else if (arg == "--variant") {
-      variants = parse_variants(value());
+  OptionReader r("toho selftest", args);
+  while (r.next()) {
+    if (r.is("--device")) {
+      options.device_selector = r.value();
+    } else if (r.is("--variant")) {
+      variants = parse_variants(r.value());
     } else {
-      throw UsageError("toho selftest: unknown option '" + arg + "'");
+      r.unknown();
     }
   }
   auto context = Context::create(options);

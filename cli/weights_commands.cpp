@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/option_reader.hpp"
 #include "toho/default_model.hpp"
-#include "toho/error.hpp"
 #include "toho/model.hpp"
 #include "weights_format/model_layout.hpp"
 
@@ -50,33 +50,27 @@ int init_weights_command(const std::vector<std::string>& args) {
   uint64_t seed = 0;
   StorageType storage = StorageType::f32;
   bool force = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw UsageError("toho init-weights: " + arg + " needs a value");
-      return args[++i];
-    };
-    if (arg == "--out") {
-      out = value();
-    } else if (arg == "--preset") {
-      preset = value();
+  OptionReader r("toho init-weights", args);
+  while (r.next()) {
+    if (r.is("--out")) {
+      out = r.value();
+    } else if (r.is("--preset")) {
+      preset = r.value();
       if (preset != "demo" && preset != "paper") {
         throw UsageError("toho init-weights: --preset must be demo or paper, not '" + preset + "'");
       }
-    } else if (arg == "--seed") {
-      seed = parse_seed(value());
-    } else if (arg == "--dtype") {
-      storage = parse_storage(value(), "toho init-weights");
-    } else if (arg == "--force") {
+    } else if (r.is("--seed")) {
+      seed = parse_seed(r.value());
+    } else if (r.is("--dtype")) {
+      storage = parse_storage(r.value(), "toho init-weights");
+    } else if (r.is("--force")) {
       force = true;
     } else {
-      throw UsageError("toho init-weights: unknown option '" + arg + "'");
+      r.unknown();
     }
   }
   if (out.empty()) throw UsageError("toho init-weights: --out FILE is required");
-  if (!force && std::filesystem::exists(out)) {
-    throw Error(out + " exists; pass --force to replace it");
-  }
+  refuse_overwrite("toho init-weights", out, force);
   ModelManifest manifest = manifest_preset(preset);
   manifest.provenance = "untrained: toho init-weights --preset " + preset + " --seed " + std::to_string(seed);
   save_model(init_model(manifest, seed), out, storage);
@@ -87,17 +81,14 @@ int init_weights_command(const std::vector<std::string>& args) {
 int info_command(const std::vector<std::string>& args) {
   std::string path;
   bool json_output = false, embedded = false;
-  for (const auto& arg : args) {
-    if (arg == "--json") {
+  OptionReader r("toho info", args);
+  while (r.next()) {
+    if (r.is("--json")) {
       json_output = true;
-    } else if (arg == "--default") {
+    } else if (r.is("--default")) {
       embedded = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      throw UsageError("toho info: unknown option '" + arg + "'");
-    } else if (path.empty()) {
-      path = arg;
-    } else {
-      throw UsageError("toho info: one FILE only (got '" + path + "' and '" + arg + "')");
+    } else if (!r.take_positional(path)) {
+      throw UsageError("toho info: one FILE only (got '" + path + "' and '" + r.arg() + "')");
     }
   }
   if (embedded && !path.empty()) throw UsageError("toho info: give FILE or --default, not both");

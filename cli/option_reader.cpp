@@ -1,0 +1,42 @@
+#include "cli/option_reader.hpp"
+
+#include <utility>
+
+#include "cli/commands.hpp"
+
+namespace toho::cli {
+
+OptionReader::OptionReader(std::string command, const std::vector<std::string>& args, std::string unknown_hint)
+    : command_(std::move(command)), unknown_hint_(std::move(unknown_hint)), args_(args) {}
+
+bool OptionReader::next() {
+  if (next_ >= args_.size()) return false;
+  current_ = next_++;
+  return true;
+}
+
+const std::string& OptionReader::arg() const { return args_.at(current_); }
+
+bool OptionReader::is(std::string_view option) const { return arg() == option; }
+
+bool OptionReader::take_positional(std::string& into) const {
+  if (!arg().empty() && arg()[0] == '-') unknown();
+  if (!into.empty()) return false;
+  into = arg();
+  return true;
+}
+
+const std::string& OptionReader::value() {
+  if (next_ >= args_.size()) throw UsageError(command_ + ": " + arg() + " needs a value");
+  return args_[next_++];
+}
+
+void OptionReader::unknown() const { throw UsageError(command_ + ": unknown option '" + arg() + "'" + unknown_hint_); }
+
+void refuse_overwrite(const std::string& command, const std::filesystem::path& path, bool force) {
+  if (!force && !path.empty() && std::filesystem::exists(path)) {
+    throw UsageError(command + ": " + path.string() + " exists; pass --force to overwrite it");
+  }
+}
+
+}  // namespace toho::cli
