@@ -5,7 +5,7 @@
 
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
-#include "tests/vulkan_fixture.hpp"
+#include "tests/backend_fixture.hpp"
 #include "toho/decoder.hpp"
 #include "weights_format/safetensors.hpp"
 
@@ -108,16 +108,11 @@ std::vector<float> reference_decoder(const Model& model, const CvaeDecoder& deco
   return out;
 }
 
-class DecoderTest : public VulkanTest, public ::testing::WithParamInterface<BackendKind> {
+class DecoderTest : public BackendTest {
  protected:
   void SetUp() override {
-    VulkanTest::SetUp();
+    BackendTest::SetUp();
     model_ = load_model(kFixtures + "tiny_model.safetensors");
-    backend_ = GetParam() == BackendKind::cpu ? make_cpu_backend() : make_vulkan_backend(context());
-  }
-  void TearDown() override {
-    backend_.reset();
-    VulkanTest::TearDown();
   }
   // Every head of `prefix` on the fixture's inputs against the fixture's head outputs.
   void expect_fixture_heads(const std::string& prefix, const std::string& file) {
@@ -129,7 +124,6 @@ class DecoderTest : public VulkanTest, public ::testing::WithParamInterface<Back
     }
   }
   Model model_;
-  std::unique_ptr<Backend> backend_;
 };
 
 TEST_P(DecoderTest, ObjectSamplerMatchesPyTorch) {
@@ -200,8 +194,7 @@ TEST_P(DecoderTest, BadModelsAndInputsAreNamed) {
   expect_error([&] { decoder.forward(Tensor(), 1); }, "x has 0 elements");
 }
 
-INSTANTIATE_TEST_SUITE_P(BothBackends, DecoderTest, ::testing::Values(BackendKind::cpu, BackendKind::vulkan),
-                         [](const auto& test_info) { return test_info.param == BackendKind::cpu ? "cpu" : "vulkan"; });
+TOHO_BOTH_BACKENDS(DecoderTest);
 
 using DecoderVulkanTest = VulkanTest;
 

@@ -7,7 +7,7 @@
 #include "runtime/motion_math.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
-#include "tests/vulkan_fixture.hpp"
+#include "tests/backend_fixture.hpp"
 #include "weights_format/safetensors.hpp"
 
 namespace toho::testing {
@@ -67,19 +67,13 @@ Model well_conditioned(Model model) {
   return model;
 }
 
-class InbetweenTest : public VulkanTest, public ::testing::WithParamInterface<BackendKind> {
+class InbetweenTest : public BackendTest {
  protected:
   void SetUp() override {
-    VulkanTest::SetUp();
+    BackendTest::SetUp();
     model_ = load_model(kFixtures + "tiny_model.safetensors");
-    backend_ = GetParam() == BackendKind::cpu ? make_cpu_backend() : make_vulkan_backend(context());
-  }
-  void TearDown() override {
-    backend_.reset();
-    VulkanTest::TearDown();
   }
   Model model_;
-  std::unique_ptr<Backend> backend_;
 };
 
 TEST_P(InbetweenTest, HypernetworkAndSynthesisMatchPyTorch) {
@@ -246,8 +240,7 @@ TEST_P(InbetweenTest, BadInputsAreNamed) {
   expect_error([&] { motion.synthesized_layer(3); }, "layer 3 of 3");
 }
 
-INSTANTIATE_TEST_SUITE_P(BothBackends, InbetweenTest, ::testing::Values(BackendKind::cpu, BackendKind::vulkan),
-                         [](const auto& test_info) { return test_info.param == BackendKind::cpu ? "cpu" : "vulkan"; });
+TOHO_BOTH_BACKENDS(InbetweenTest);
 
 using InbetweenVulkanTest = VulkanTest;
 
