@@ -51,6 +51,18 @@ uint32_t ceil_div(uint64_t a, uint64_t b) { return static_cast<uint32_t>((a + b 
 
 }  // namespace
 
+template <typename Push>
+void VulkanBackend::dispatch_items(const engine::ComputePipeline& pipeline,
+                                   std::span<const engine::BufferBinding> bindings, Push push, uint32_t Push::*base,
+                                   uint32_t items, int axis, std::array<uint32_t, 3> groups) {
+  const uint32_t per_dispatch = device_.caps().max_workgroup_count[axis];
+  for (uint32_t first = 0; first < items; first += per_dispatch) {
+    push.*base = first;
+    groups[axis] = std::min(per_dispatch, items - first);
+    stream_.dispatch(pipeline, bindings, bytes_of(push), groups);
+  }
+}
+
 VulkanBackend::VulkanBackend(Context& context, const VulkanBackendOptions& options, const LinearTiling& tiling)
     : device_(context.device()), options_(options), tiling_(tiling), stream_(device_) {}
 
@@ -182,13 +194,8 @@ void VulkanBackend::fmm_synthesize(const FmmParams& p, const FmmOperands& o) {
                                             {slice_of(o.bias), true}};
   FmmPushConstants push{p.out_features, p.in_features, p.w_row_stride, p.rank, p.connector_stride,
                         p.a_offset,     p.b_offset,    p.db_offset,    0};
-  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
-  for (uint32_t first = 0; first < p.sequences; first += per_dispatch) {
-    push.sequence_base = first;
-    stream_.dispatch(pipeline, bindings, bytes_of(push),
-                     {ceil_div(uint64_t{p.out_features} * p.w_row_stride, kFmmWorkgroup),
-                      std::min(per_dispatch, p.sequences - first), 1});
-  }
+  dispatch_items(pipeline, bindings, push, &FmmPushConstants::sequence_base, p.sequences, 1,
+                 {ceil_div(uint64_t{p.out_features} * p.w_row_stride, kFmmWorkgroup), 0, 1});
   keep_alive({o.connector, o.w_shared, o.b_shared, o.weight, o.bias});
 }
 
@@ -211,11 +218,7 @@ void VulkanBackend::inr_layer(const InrLayerParams& p, const InrLayerOperands& o
   const uint32_t groups_x = ceil_div(largest, tiling.tile_m) *
                             ceil_div(p.out_features, uint64_t{tiling.workgroup} * tiling.tile_n);
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
-  for (uint32_t first = 0; first < piece_count; first += per_dispatch) {
-    push.piece_base = first;
-    stream_.dispatch(pipeline, bindings, bytes_of(push), {groups_x, std::min(per_dispatch, piece_count - first), 1});
-  }
+  dispatch_items(pipeline, bindings, push, &InrLayerPushConstants::piece_base, piece_count, 1, {groups_x, 0, 1});
   keep_alive({o.x, o.tau, o.weight, o.bias, o.y});
 }
 
@@ -235,12 +238,8 @@ void VulkanBackend::inr_output(const InrOutputParams& p, const InrOutputOperands
                                             {p.contact_count > 0 ? slice_of(o.contacts) : rotations, true}};
   InrOutputPushConstants push{p.joints, p.y_row_stride, p.contact_count, 0, p.blend_tau};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
-  for (uint32_t first = 0; first < piece_count; first += per_dispatch) {
-    push.piece_base = first;
-    stream_.dispatch(pipeline, bindings, bytes_of(push),
-                     {ceil_div(largest, kOutputWorkgroup), std::min(per_dispatch, piece_count - first), 1});
-  }
+  dispatch_items(pipeline, bindings, push, &InrOutputPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kOutputWorkgroup), 0, 1});
   keep_alive({o.y, o.tau, o.key_rotations, o.key_translations, o.rotations, o.translations, o.contacts});
 }
 
@@ -274,12 +273,8 @@ void VulkanBackend::forward_kinematics(const ForwardKinematicsParams& p, const F
                                             {p.pose_features ? slice_of(o.pose_features) : joints, true}};
   ForwardKinematicsPushConstants push{0, p.pose_features ? 1u : 0u};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
-  for (uint32_t first = 0; first < piece_count; first += per_dispatch) {
-    push.piece_base = first;
-    stream_.dispatch(pipeline, bindings, bytes_of(push),
-                     {ceil_div(largest, kBodyWorkgroup), std::min(per_dispatch, piece_count - first), 1});
-  }
+  dispatch_items(pipeline, bindings, push, &ForwardKinematicsPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kBodyWorkgroup), 0, 1});
   keep_alive({o.rotations, o.translations, o.rest_joints, o.joints, o.transforms, o.pose_features});
 }
 
@@ -307,12 +302,8 @@ void VulkanBackend::skin(const SkinParams& p, const SkinOperands& o) {
                                             {slice_of(o.posed), true}};
   SkinPushConstants push{p.vertices, p.influences, p.pose_offsets ? 1u : 0u, 0};
   const auto piece_count = static_cast<uint32_t>(cut.size());
-  const uint32_t per_dispatch = device_.caps().max_workgroup_count[2];
-  for (uint32_t first = 0; first < piece_count; first += per_dispatch) {
-    push.piece_base = first;
-    stream_.dispatch(pipeline, bindings, bytes_of(push),
-                     {ceil_div(p.vertices, kBodyWorkgroup), largest, std::min(per_dispatch, piece_count - first)});
-  }
+  dispatch_items(pipeline, bindings, push, &SkinPushConstants::piece_base, piece_count, 2,
+                 {ceil_div(p.vertices, kBodyWorkgroup), largest, 0});
   keep_alive({o.shaped, o.influence_joints, o.influence_weights, o.pose_offsets, o.transforms, o.posed});
 }
 
@@ -324,12 +315,8 @@ void VulkanBackend::bps_encode(const BpsParams& p, const BpsOperands& o) {
                                             {slice_of(o.basis), false},
                                             {slice_of(o.out), true}};
   BpsPushConstants push{p.points, p.basis_points, p.out_row_stride, p.out_column, 0};
-  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
-  for (uint32_t first = 0; first < p.requests; first += per_dispatch) {
-    push.request_base = first;
-    stream_.dispatch(pipeline, bindings, bytes_of(push),
-                     {ceil_div(p.basis_points, kObjectWorkgroup), std::min(per_dispatch, p.requests - first), 1});
-  }
+  dispatch_items(pipeline, bindings, push, &BpsPushConstants::request_base, p.requests, 1,
+                 {ceil_div(p.basis_points, kObjectWorkgroup), 0, 1});
   keep_alive({o.points, o.rotations, o.basis, o.out});
 }
 
@@ -344,12 +331,8 @@ void VulkanBackend::object_motion(const ObjectMotionParams& p, const ObjectMotio
                                             {slice_of(o.translations), true}};
   ObjectMotionPushConstants push{p.marker_stride, 0};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
-  for (uint32_t first = 0; first < piece_count; first += per_dispatch) {
-    push.piece_base = first;
-    stream_.dispatch(pipeline, bindings, bytes_of(push),
-                     {ceil_div(largest, kObjectWorkgroup), std::min(per_dispatch, piece_count - first), 1});
-  }
+  dispatch_items(pipeline, bindings, push, &ObjectMotionPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kObjectWorkgroup), 0, 1});
   keep_alive({o.markers, o.touch_objects, o.rotations, o.translations});
 }
 
@@ -391,12 +374,8 @@ void VulkanBackend::segment_to_canonical(const SegmentToCanonicalParams& p, cons
                                             {slice_of(o.translations), true}};
   SegmentToCanonicalPushConstants push{p.requests, p.joints, 0};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  const uint32_t per_dispatch = device_.caps().max_workgroup_count[1];
-  for (uint32_t first = 0; first < piece_count; first += per_dispatch) {
-    push.piece_base = first;
-    stream_.dispatch(pipeline, bindings, bytes_of(push),
-                     {ceil_div(largest, kRequestWorkgroup), std::min(per_dispatch, piece_count - first), 1});
-  }
+  dispatch_items(pipeline, bindings, push, &SegmentToCanonicalPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kRequestWorkgroup), 0, 1});
   keep_alive({o.frames, o.rest_joints, o.rotations, o.translations});
 }
 
