@@ -220,7 +220,7 @@ class Conversion(unittest.TestCase):
         self.assertIn("touch frame 0", summary["skipped"][0][1])
 
     def test_the_training_reader_accepts_the_output(self):
-        from toho_train.samples import load_sequences
+        from toho_train.dataset_io import load_sequences
         load_sequences(os.path.join(self.dir.name, "base", "out.npz"))
 
     def test_foot_contacts(self):

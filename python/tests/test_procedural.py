@@ -13,6 +13,7 @@ except ImportError:
 if _paths.HAVE_TORCH:
     import numpy as np
     from toho_train.body import axis_angle_to_matrix_np
+    from toho_train.dataset_io import load_sequences, write_sequences
     from toho_train.procedural import dataset
     from toho_train.procedural.poses import stand
     from toho_train.procedural.rig import BodyArrays, PosedBody
@@ -51,10 +52,11 @@ class ProceduralDataSet(unittest.TestCase):
         self.assertTrue(all(np.isfinite(d[k]).all() for k in ("poses", "trans", "object_transl", "object_orient")))
         with tempfile.TemporaryDirectory() as tmp:  # numpy reads it back without pickle
             path = os.path.join(tmp, "d.npz")
-            dataset.write(path, d)
-            with np.load(path, allow_pickle=False) as back:
-                np.testing.assert_array_equal(back["poses"], d["poses"])
-                self.assertEqual(list(back["tasks"]), dataset.TASKS)
+            write_sequences(path, d)
+            back = load_sequences(path)  # the checks training runs, without pickle
+            np.testing.assert_array_equal(back["poses"], d["poses"])
+            self.assertEqual(list(back["tasks"]), dataset.TASKS)
+            self.assertEqual(os.listdir(tmp), ["d.npz"])  # no temporary left
 
     def test_same_seed_same_bits(self):
         again = dataset.generate(self.body_npz, self.toho, 2, seed=5)

@@ -12,9 +12,7 @@ from __future__ import annotations
 
 import os
 import pickle
-import subprocess
 import sys
-import tempfile
 import zipfile
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
@@ -22,16 +20,16 @@ import numpy as np
 
 from toho_ref.manifest import DEFAULT_TASKS
 
+from . import dataset_io
+from .dataset_io import write_sequences
+
 TARGET_FPS = 30
-OBJECT_POINTS = 2048
 # -90 degrees about x: GRAB's z-up world to the project's y-up world, (x, y, z) -> (x, z, -y).
 Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
 # GRAB's contact['object'] holds, per object vertex, the id of the body part touching it (0 none);
 # ids from GRAB tools/utils.py contact_ids: 22 R_Hand, 41..55 R_Index1 .. R_Thumb3.
 RIGHT_HAND_PARTS = np.array([22] + list(range(41, 56)))
 TOUCH_MOVE = 0.005        # m: fallback touch, the object has left its start pose
-FOOT_HEIGHT = 0.05        # m above the ground (y = 0; GRAB's floor is z = 0)
-FOOT_SPEED = 0.5          # m/s, horizontal
 BETAS = 10
 
 Log = Callable[[str], None]
@@ -174,8 +172,8 @@ def find_touch_frame(contact_object: np.ndarray, object_transl: np.ndarray) -> T
 
 
 def foot_contacts(body, betas: np.ndarray, poses: np.ndarray, trans: np.ndarray, fps: float) -> np.ndarray:
-    """(F, 8) uint8: 1 where a foot marker (body markers 6..13) is within 5 cm of the ground and
-    moves under 0.5 m/s horizontally (central differences). y up, the ground at y = 0."""
+    """(F, 8) uint8: the foot markers (body markers 6..13) posed by the body's LBS, labelled by
+    dataset_io.foot_contacts with central differences."""
     import torch
     from .body import FOOT_MARKERS, axis_angle_to_matrix, marker_positions
     dtype = body.v_template.dtype
@@ -184,11 +182,7 @@ def foot_contacts(body, betas: np.ndarray, poses: np.ndarray, trans: np.ndarray,
     with torch.no_grad():
         markers = marker_positions(body, torch.as_tensor(betas, dtype=dtype).expand(f, -1), rotations,
                                    torch.as_tensor(trans, dtype=dtype))
-    feet = markers[:, FOOT_MARKERS].double().numpy()  # [F, 8, 3]
-    speed = np.zeros(feet.shape[:2])
-    if f > 1:
-        speed = np.linalg.norm(np.gradient(feet[..., [0, 2]], 1.0 / fps, axis=0), axis=-1)
-    return ((feet[..., 1] < FOOT_HEIGHT) & (speed < FOOT_SPEED)).astype(np.uint8)
+    return dataset_io.foot_contacts(markers[:, FOOT_MARKERS].double().numpy(), fps, central=True)
 
 
 def task_index(intent: str, tasks: Sequence[str] = DEFAULT_TASKS) -> Optional[int]:
@@ -212,23 +206,6 @@ def subject_betas(grab_root: str, vtemp: str) -> Tuple[np.ndarray, str]:
         raise ValueError(f"{path}: betas must be finite numbers")
     betas[:min(BETAS, values.size)] = values[:BETAS]
     return betas, os.path.relpath(path, grab_root)
-
-
-def object_points(toho_binary: str, mesh: str, workdir: str) -> np.ndarray:
-    """The engine's 2048 object-local surface samples: `toho object MESH --npz OUT`, key points."""
-    out = os.path.join(workdir, f"object{len(os.listdir(workdir))}.npz")
-    try:
-        run = subprocess.run([toho_binary, "object", mesh, "--npz", out, "--force"], capture_output=True,
-                             text=True, timeout=300)
-    except OSError as e:
-        raise ValueError(f"cannot run the toho binary '{toho_binary}' ({e})") from None
-    if run.returncode != 0:
-        raise ValueError(f"`{toho_binary} object {mesh}` failed: {(run.stderr or run.stdout).strip()}")
-    with np.load(out, allow_pickle=False) as d:
-        points = np.asarray(d["points"], dtype=np.float32)
-    if points.shape != (OBJECT_POINTS, 3):
-        raise ValueError(f"`toho object {mesh}`: points have shape {points.shape}, expected ({OBJECT_POINTS}, 3)")
-    return points
 
 
 def grab_root_of(sequence_path: str) -> str:
@@ -264,43 +241,42 @@ def convert_grab(paths: Sequence[str], body_npz: str, toho_binary: str = "build/
     skipped: List[Tuple[str, str]] = []
     objects: Dict[str, np.ndarray] = {}
     betas_seen: Dict[str, str] = {}
-    with tempfile.TemporaryDirectory(prefix="toho-grab-") as workdir:
-        for path in paths:
-            seq = load_grab_sequence(path)
-            step = downsample_step(seq["framerate"], TARGET_FPS, f"{path}: ")
-            task = task_index(seq["motion_intent"], tasks)
-            if task is None:
-                skipped.append((path, f"motion intent '{seq['motion_intent']}' is not a task {tasks}"))
-                log(f"convert_grab: skipping {path}: {skipped[-1][1]}")
-                continue
-            keep = slice(0, None, step)
-            contact = seq["contact_object"][keep]
-            root = grab_root or grab_root_of(path)
-            betas, betas_from = subject_betas(root, seq["vtemp"])
-            betas_seen.setdefault(seq["sbj_id"], betas_from)
-            pelvis = rest_joints(body, torch.as_tensor(betas)[None])[0, 0].numpy()
-            poses, trans = body_to_y_up(seq["fullpose"][keep], seq["transl"][keep], pelvis)
-            obj_transl, obj_orient = object_to_y_up(seq["object_transl"][keep], seq["object_global_orient"][keep])
-            touch, why = find_touch_frame(contact, obj_transl)
-            if touch is not None and not 1 <= touch < len(poses) - 1:
-                # Both segments need a frame of their own (samples.load_sequences checks it too).
-                touch, why = None, f"touch frame {touch} ({why}) leaves no approach or no manipulation " \
-                                   f"in {len(poses)} frames"
-            if touch is None:
-                skipped.append((path, why))
-                log(f"convert_grab: skipping {path}: {why}")
-                continue
-            name = f"grab:{seq['obj_name']}@1.00"
-            if name not in objects:
-                objects[name] = object_points(toho_binary, _mesh_path(root, seq), workdir)
-            seqs.append({
-                "id": os.path.join(os.path.basename(os.path.dirname(path)), os.path.splitext(os.path.basename(path))[0]),
-                "task": task, "object": list(objects).index(name), "betas": betas, "touch": touch,
-                # float32 now: the whole of GRAB at 30 fps is ~400k frames.
-                "poses": poses.astype(np.float32), "trans": trans.astype(np.float32),
-                "object_transl": obj_transl.astype(np.float32), "object_orient": obj_orient.astype(np.float32),
-                "contacts": foot_contacts(body, betas, poses, trans, TARGET_FPS),
-            })
+    for path in paths:
+        seq = load_grab_sequence(path)
+        step = downsample_step(seq["framerate"], TARGET_FPS, f"{path}: ")
+        task = task_index(seq["motion_intent"], tasks)
+        if task is None:
+            skipped.append((path, f"motion intent '{seq['motion_intent']}' is not a task {tasks}"))
+            log(f"convert_grab: skipping {path}: {skipped[-1][1]}")
+            continue
+        keep = slice(0, None, step)
+        contact = seq["contact_object"][keep]
+        root = grab_root or grab_root_of(path)
+        betas, betas_from = subject_betas(root, seq["vtemp"])
+        betas_seen.setdefault(seq["sbj_id"], betas_from)
+        pelvis = rest_joints(body, torch.as_tensor(betas)[None])[0, 0].numpy()
+        poses, trans = body_to_y_up(seq["fullpose"][keep], seq["transl"][keep], pelvis)
+        obj_transl, obj_orient = object_to_y_up(seq["object_transl"][keep], seq["object_global_orient"][keep])
+        touch, why = find_touch_frame(contact, obj_transl)
+        if touch is not None and not 1 <= touch < len(poses) - 1:
+            # Both segments need a frame of their own (dataset_io.load_sequences checks it too).
+            touch, why = None, f"touch frame {touch} ({why}) leaves no approach or no manipulation " \
+                               f"in {len(poses)} frames"
+        if touch is None:
+            skipped.append((path, why))
+            log(f"convert_grab: skipping {path}: {why}")
+            continue
+        name = f"grab:{seq['obj_name']}@1.00"
+        if name not in objects:
+            objects[name] = dataset_io.object_points(toho_binary, _mesh_path(root, seq))
+        seqs.append({
+            "id": os.path.join(os.path.basename(os.path.dirname(path)), os.path.splitext(os.path.basename(path))[0]),
+            "task": task, "object": list(objects).index(name), "betas": betas, "touch": touch,
+            # float32 now: the whole of GRAB at 30 fps is ~400k frames.
+            "poses": poses.astype(np.float32), "trans": trans.astype(np.float32),
+            "object_transl": obj_transl.astype(np.float32), "object_orient": obj_orient.astype(np.float32),
+            "contacts": foot_contacts(body, betas, poses, trans, TARGET_FPS),
+        })
     if not seqs:
         raise ValueError(f"convert_grab: no sequence converted ({len(skipped)} skipped)")
     for sbj, source in sorted(betas_seen.items()):
@@ -328,18 +304,5 @@ def convert_grab(paths: Sequence[str], body_npz: str, toho_binary: str = "build/
         "object_orient": cat("object_orient", np.float32),
         "contacts": cat("contacts", np.uint8),
     }
-    write_npz_atomic(out_npz, data)
+    write_sequences(out_npz, data)
     return {"sequences": len(seqs), "frames": int(frames.sum()), "skipped": skipped, "out": out_npz}
-
-
-def write_npz_atomic(path: str, arrays: Dict[str, np.ndarray]) -> None:
-    """Writes next to path and renames, so a reader never sees half a file."""
-    tmp = f"{path}.tmp{os.getpid()}"
-    try:
-        with open(tmp, "wb") as f:  # a file object: np.savez would append .npz to a name
-            np.savez(f, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

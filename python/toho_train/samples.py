@@ -25,6 +25,7 @@ from toho_ref.modules import matrix_to_rot6d
 
 from .body import JOINTS, Body, axis_angle_to_matrix, rest_joints
 from .body import forward_kinematics, marker_positions, vertex_positions
+from .dataset_io import load_sequences
 from .frames import Frame, frame_from_start, object_to_frame, points_to_frame, pose_to_frame, transl_to_frame
 from .windows import windows
 
@@ -34,39 +35,6 @@ STRIDE = 16          # the paper's window step
 GOAL_SURFACE = 400   # body vertices of the goal net's vertex loss (GOAL samples 400)
 HEAD_JOINT = 15
 RIGHT_HAND_JOINTS = [21] + list(range(40, 55))  # right wrist and the 15 right finger joints
-
-_REQUIRED = {"format": None, "version": None, "source": None, "fps": None, "tasks": None, "objects": None,
-             "object_points": 3, "seq_start": 1, "seq_frames": 1, "touch_frame": 1, "task": 1, "object": 1,
-             "betas": 2, "poses": 2, "trans": 2, "object_transl": 2, "object_orient": 2, "contacts": 2}
-
-
-def load_sequences(path) -> Dict[str, np.ndarray]:
-    """Reads and checks a sequence data set; ValueError names the first bad key."""
-    with np.load(path, allow_pickle=False) as d:
-        data = {k: d[k] for k in d.files}
-    for key, ndim in _REQUIRED.items():
-        if key not in data:
-            raise ValueError(f"{path}: key '{key}' is missing (docs/TRAINING.md)")
-        if ndim is not None and data[key].ndim != ndim:
-            raise ValueError(f"{path}: '{key}' must have {ndim} dimensions, has shape {data[key].shape}")
-    if str(data["format"]) != "toho-sequences" or int(data["version"]) != 1:
-        raise ValueError(f"{path}: format must be 'toho-sequences' version 1")
-    S, F = len(data["seq_start"]), len(data["poses"])
-    for key, shape in (("betas", (S, 10)), ("poses", (F, 3 * JOINTS)), ("trans", (F, 3)), ("object_transl", (F, 3)),
-                       ("object_orient", (F, 3)), ("contacts", (F, 8))):
-        if data[key].shape != shape:
-            raise ValueError(f"{path}: '{key}' has shape {data[key].shape}, expected {shape}")
-    start, frames, touch = data["seq_start"], data["seq_frames"], data["touch_frame"]
-    if np.any(frames < 2) or np.any(start < 0) or np.any(start + frames > F):
-        raise ValueError(f"{path}: seq_start/seq_frames out of the frame tables")
-    if np.any(touch < 1) or np.any(touch >= frames - 1):
-        raise ValueError(f"{path}: touch_frame must be inside every sequence (1 <= touch < frames - 1)")
-    if np.any(data["task"] < 0) or np.any(data["task"] >= len(data["tasks"])):
-        raise ValueError(f"{path}: 'task' indexes outside 'tasks'")
-    if np.any(data["object"] < 0) or np.any(data["object"] >= len(data["object_points"])):
-        raise ValueError(f"{path}: 'object' indexes outside 'object_points'")
-    return data
-
 
 # --- vertex sets ----------------------------------------------------------------------------------
 

@@ -41,6 +41,7 @@ except ImportError as e:  # pragma: no cover
 from toho_ref.modules import Model  # noqa: E402
 from toho_train import pipeline as pl  # noqa: E402
 from toho_train.body import Body, axis_angle_to_matrix, load_body, marker_positions  # noqa: E402
+from toho_train.dataset_io import load_sequences, object_points, write_sequences  # noqa: E402
 
 FOOT_HEIGHT_M = 0.05        # a foot marker this close to the ground counts as on it
 FOOT_STEP_M_AT_30 = 0.0025  # horizontal motion per frame at 30 fps above which it skates
@@ -81,30 +82,6 @@ def find_toho(explicit=None):
             if r.returncode == 0 and "--requests" in r.stdout + r.stderr:
                 return os.path.abspath(c)
     return None
-
-
-REQUIRED = ["format", "version", "fps", "tasks", "objects", "object_points", "seq_start", "seq_frames",
-            "touch_frame", "task", "object", "betas", "poses", "trans", "object_transl", "object_orient"]
-
-
-def load_sequences(path):
-    with np.load(path, allow_pickle=False) as d:
-        data = {k: d[k] for k in d.files}
-    for key in REQUIRED:
-        if key not in data:
-            raise ValueError(f"{path}: key '{key}' is missing (docs/TRAINING.md)")
-    if str(data["format"]) != "toho-sequences" or int(data["version"]) != 1:
-        raise ValueError(f"{path}: format must be 'toho-sequences' version 1")
-    S, F = len(data["seq_start"]), len(data["poses"])
-    for key, shape in (("betas", (S, 10)), ("poses", (F, 165)), ("trans", (F, 3)), ("object_transl", (F, 3)),
-                       ("object_orient", (F, 3))):
-        if data[key].shape != shape:
-            raise ValueError(f"{path}: '{key}' has shape {data[key].shape}, expected {shape}")
-    if np.any(data["seq_start"] + data["seq_frames"] > F) or np.any(data["seq_frames"] < 3):
-        raise ValueError(f"{path}: seq_start/seq_frames out of the frame tables (or a sequence under 3 frames)")
-    if np.any(data["touch_frame"] < 1) or np.any(data["touch_frame"] > data["seq_frames"] - 2):
-        raise ValueError(f"{path}: touch_frame must be in [1, frames - 2]")
-    return data
 
 
 def sequence(data, s):
@@ -283,15 +260,6 @@ def run_engine(toho, model_path, requests, workdir, backend, engine_body=None, t
     return exports, time.time() - start
 
 
-def builtin_points(toho, name, workdir):
-    path = os.path.join(workdir, f"{name}.npz")
-    r = subprocess.run([toho, "object", name, "--npz", path, "--force"], capture_output=True, text=True, timeout=60)
-    if r.returncode != 0:
-        raise RuntimeError(f"toho object {name} --npz: {r.stderr.strip()}")
-    with np.load(path, allow_pickle=False) as d:
-        return np.asarray(d["points"], np.float32)
-
-
 def parity_requests(P: pl.Pipeline, data, seq_ids, toho, workdir, fps, seed, count):
     """`count` held-out requests (their objects as point clouds) and one built-in object with
     uneven tau schedules, a shape and a turned start pose."""
@@ -306,7 +274,7 @@ def parity_requests(P: pl.Pipeline, data, seq_ids, toho, workdir, fps, seed, cou
     aa[0] = [0.1, 2.5, -0.05]
     R = axis_angle_to_matrix(torch.as_tensor(aa, dtype=torch.float64)).numpy()
     obj_aa = np.array([0.2, -0.7, 0.1], np.float32)
-    reqs.append(pl.Request(task=P.manifest.tasks[-1], points=builtin_points(toho, "mug", workdir), object_name="mug",
+    reqs.append(pl.Request(task=P.manifest.tasks[-1], points=object_points(toho, "mug"), object_name="mug",
                            object_rotation=pl.rotation_from_axis_angle(obj_aa), object_axis_angle=obj_aa,
                            object_translation=np.array([-0.3, 0.95, 0.6], np.float32),
                            betas=np.array([0.8, -0.4, 0.2, 0, 0, 0.1, 0, 0, 0, 0], np.float32),
@@ -392,9 +360,7 @@ def make_dev_data(path, body: Body, tasks, object_points, object_names, sequence
         object=np.asarray(objs, np.int64), betas=np.stack(betas_all).astype(np.float32),
         poses=f32(poses), trans=f32(trans), object_transl=f32(ot), object_orient=f32(oo),
         contacts=np.concatenate(contacts).astype(np.uint8))
-    tmp = path + ".tmp.npz"
-    np.savez(tmp, **arrays)
-    os.replace(tmp, path)
+    write_sequences(path, arrays)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -464,14 +430,12 @@ def main(argv=None):
             with np.load(args.data, allow_pickle=False) as d:
                 if "source" not in d or "--make-dev-data" not in str(d["source"]):
                     sys.exit(f"evaluate: {args.data} exists and is not a --make-dev-data file; not overwriting it")
-        tmpd = tempfile.mkdtemp()
         names = ["mug", "bottle", "box"]
         if toho:
-            pts = [builtin_points(toho, n, tmpd) for n in names]
+            pts = [object_points(toho, n) for n in names]
         else:
             rs = np.random.RandomState(1)
             pts = [(0.04 * rs.randn(2048, 3)).astype(np.float32) for _ in names]
-        shutil.rmtree(tmpd, ignore_errors=True)
         make_dev_data(args.data, body, model.manifest.tasks, pts, [n + "@1.00" for n in names], seed=args.seed)
         print(f"wrote a development data set to {args.data}")
 

@@ -27,13 +27,14 @@ def main(argv=None) -> int:
         if not os.path.exists(path):
             ap.error(f"{what} {path}: no such file")
     try:
+        from toho_train.dataset_io import write_sequences
         from toho_train.procedural import dataset
     except ImportError as e:
         print(f"SKIPPED: {e}")
         return 77
     start = time.time()
     arrays = dataset.generate(args.body, args.toho, args.sequences, args.seed)
-    dataset.write(args.out, arrays)
+    write_sequences(args.out, arrays)
     print(f"wrote {args.out}: {args.sequences} sequences, {arrays['poses'].shape[0]} frames at "
           f"{float(arrays['fps']):g} fps in {time.time() - start:.0f} s")
     return 0

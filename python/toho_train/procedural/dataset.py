@@ -3,13 +3,12 @@ all written in the sequence data set format of docs/TRAINING.md."""
 from __future__ import annotations
 
 import os
-import subprocess
-import tempfile
-from typing import Dict, List, Sequence
+from typing import Dict, List
 
 import numpy as np
 
 from ..body import matrix_to_axis_angle
+from ..dataset_io import foot_contacts, object_points
 from .rig import BodyArrays, PosedBody
 from .sequence import Scene, SequenceBuilder
 
@@ -18,18 +17,6 @@ OBJECTS = ["mug", "bottle", "box", "bowl"]
 SCALES = [0.8, 0.9, 1.0, 1.1, 1.2]
 FPS = 20.0          # an approach of 64 frames lasts 3.15 s: four unhurried steps and a reach
 SEGMENT_FRAMES = 64
-CONTACT_HEIGHT = 0.05   # m: a foot marker this close to the ground ...
-CONTACT_SPEED = 0.5     # m/s: ... and slower than this is in contact
-
-
-def object_points(toho: str, name: str, scale: float) -> np.ndarray:
-    """The engine's own 2048 surface samples of a built-in object (`toho object --npz`)."""
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "object.npz")
-        subprocess.run([toho, "object", name, "--scale", f"{scale}", "--npz", out], check=True,
-                       stdout=subprocess.DEVNULL)
-        with np.load(out, allow_pickle=False) as d:
-            return d["points"].astype(np.float32)
 
 
 def draw_scene(rng: np.random.Generator, object_table: List[np.ndarray]) -> tuple:
@@ -41,14 +28,6 @@ def draw_scene(rng: np.random.Generator, object_table: List[np.ndarray]) -> tupl
                   object_bearing=rng.uniform(-0.5, 0.5), object_yaw=rng.uniform(-np.pi, np.pi),
                   side=rng.uniform(0.15, 0.25), front=rng.uniform(0.28, 0.36), grasp_turn=rng.uniform(0.45, 0.75))
     return scene, obj
-
-
-def foot_contacts(markers: np.ndarray, fps: float) -> np.ndarray:
-    """markers [F, 8, 3] -> [F, 8] uint8: near the ground and (nearly) still."""
-    step = np.zeros_like(markers[..., 0])
-    step[1:] = np.linalg.norm(np.diff(markers[..., [0, 2]], axis=0), axis=-1) * fps
-    step[0] = step[1]
-    return ((markers[..., 1] < CONTACT_HEIGHT) & (step < CONTACT_SPEED)).astype(np.uint8)
 
 
 def generate(body_npz: str, toho: str, sequences: int, seed: int) -> Dict[str, np.ndarray]:
@@ -92,16 +71,3 @@ def generate(body_npz: str, toho: str, sequences: int, seed: int) -> Dict[str, n
         "poses": f32(poses), "trans": f32(trans), "object_transl": f32(obj_t), "object_orient": f32(obj_aa),
         "contacts": np.concatenate(contacts),
     }
-
-
-def write(path: str, arrays: Dict[str, np.ndarray]) -> None:
-    """Atomically (a temporary file in the same folder, then a rename)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".npz")
-    os.close(fd)
-    try:
-        np.savez(tmp, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
