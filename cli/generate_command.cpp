@@ -28,7 +28,7 @@ const char* const kGenerateHelp =
     "  --model FILE          toho-weights model (default: the embedded default model; toho info --default)\n"
     "  --body FILE.npz       a SMPL-X model file (default: the procedural body); --gender names it in the npz\n"
     "  --task NAME           one of the model's tasks (default: the first)\n"
-    "  --object NAME|FILE    a built-in object (mug, bottle, box, bowl) or an .obj/.ply mesh or point cloud\n"
+    "  --object NAME|FILE    a built-in object (mug, bottle, box, bowl, ball, crate) or an .obj/.ply mesh or point cloud\n"
     "  --object-pose X,Y,Z[,RX,RY,RZ]  initial object translation (m) and axis-angle rotation (rad)\n"
     "                        (default -0.15,0.92,1.6: on a table 0.87 m high ahead, a little to the right)\n"
     "  --betas B0,B1,...     up to 10 shape coefficients\n"

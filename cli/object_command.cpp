@@ -14,7 +14,7 @@ namespace toho::cli {
 
 const char* const kObjectHelp =
     "usage: toho object NAME|FILE [--scale S] [--npz FILE] [--force] [--json]\n"
-    "  Describes an object: a built-in (mug, bottle, box, bowl) or an .obj/.ply mesh or point\n"
+    "  Describes an object: a built-in (mug, bottle, box, bowl, ball, crate) or an .obj/.ply mesh or point\n"
     "  cloud, with its 2048 surface samples (the points the goal net's BPS feature uses).\n"
     "  --scale  multiplies every coordinate (default 1)\n"
     "  --npz    write vertices (V,3), triangles (T,3), points (N,3) and radius as .npz\n"

@@ -390,12 +390,15 @@ INSTANTIATE_TEST_SUITE_P(
                     kPi * (0.04 * 0.04 * 0.1 - 0.036 * 0.036 * 0.094) + kPi * 0.005 * 0.005 * kPi * 0.03},
         // bottle and bowl: the volume of their exact profile turned (Pappus), 0.7146 and 0.1965 litres.
         BuiltinSize{"bottle", {{-0.035, -0.125, -0.035}, {0.035, 0.125, 0.035}}, 0.0007146},
-        BuiltinSize{"bowl", {{-0.08, -0.03, -0.08}, {0.08, 0.03, 0.08}}, 0.0001965}),
+        BuiltinSize{"bowl", {{-0.08, -0.03, -0.08}, {0.08, 0.03, 0.08}}, 0.0001965},
+        BuiltinSize{"ball", {{-0.03, -0.03, -0.03}, {0.03, 0.03, 0.03}}, 4.0 / 3.0 * kPi * 0.03 * 0.03 * 0.03},
+        BuiltinSize{"crate", {{-0.2, -0.15, -0.15}, {0.2, 0.15, 0.15}}, 0.4 * 0.3 * 0.3}),
     [](const auto& test_info) { return std::string(test_info.param.name); });
 
 TEST(BuiltinObjects, NamesAndUnknownName) {
-  EXPECT_EQ(builtin_object_names(), (std::vector<std::string>{"mug", "bottle", "box", "bowl"}));
-  expect_error_containing([] { builtin_object("cup"); }, "unknown built-in object 'cup'; the built-in objects are mug, bottle, box, bowl");
+  EXPECT_EQ(builtin_object_names(), (std::vector<std::string>{"mug", "bottle", "box", "bowl", "ball", "crate"}));
+  expect_error_containing([] { builtin_object("cup"); },
+                          "unknown built-in object 'cup'; the built-in objects are mug, bottle, box, bowl, ball, crate");
 }
 
 TEST(BuiltinObjects, TakeTheOptions) {

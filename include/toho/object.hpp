@@ -51,7 +51,7 @@ ObjectShape object_from_mesh(std::string name, std::vector<float> vertices, std:
                              const ObjectLoadOptions& options = {});
 
 // Closed, outward-oriented meshes built in code, origin at the object's centre:
-// "mug", "bottle", "box", "bowl" (sizes in docs/OBJECTS.md). options.scale applies too.
+// "mug", "bottle", "box", "bowl", "ball", "crate" (sizes in docs/OBJECTS.md). options.scale applies too.
 ObjectShape builtin_object(std::string_view name, const ObjectLoadOptions& options = {});
 std::vector<std::string> builtin_object_names();
 

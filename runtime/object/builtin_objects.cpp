@@ -150,9 +150,8 @@ ObjectMesh make_bottle() {
   return bottle;
 }
 
-// A box 10 x 6 x 4 cm along x, y, z, centred on the origin.
-ObjectMesh make_box() {
-  constexpr double hx = 0.05, hy = 0.03, hz = 0.02;
+// A closed box with half extents (hx, hy, hz) along x, y, z, centred on the origin.
+ObjectMesh make_box_of(double hx, double hy, double hz) {
   MeshBuilder box;
   for (int i = 0; i < 8; ++i) box.add({i & 1 ? hx : -hx, i & 2 ? hy : -hy, i & 4 ? hz : -hz});
   // Each face counter-clockwise seen from outside (vertex bit 0 = +x, bit 1 = +y, bit 2 = +z).
@@ -165,6 +164,26 @@ ObjectMesh make_box() {
   ObjectMesh mesh;
   mesh.add_part(box);
   return mesh;
+}
+
+// A box 10 x 6 x 4 cm along x, y, z.
+ObjectMesh make_box() { return make_box_of(0.05, 0.03, 0.02); }
+
+// A crate 40 x 30 x 30 cm (x, y, z): an object for two hands.
+ObjectMesh make_crate() { return make_box_of(0.20, 0.15, 0.15); }
+
+// A ball 6 cm across: 24 rings from pole to pole (2 mm chords at the equator).
+ObjectMesh make_ball() {
+  constexpr double radius = 0.03;
+  constexpr int rings = 24;
+  std::vector<Vec2> profile{{0, -radius}};
+  append_curve(profile, rings, [&](double t) {
+    const Vec2 c = cos_sin(kPi * t);  // from the bottom pole (t = 0) to the top (t = 1)
+    return Vec2{t == 1.0 ? 0.0 : radius * c.y, -radius * c.x};
+  });
+  ObjectMesh ball;
+  ball.add_part(turned(profile));
+  return ball;
 }
 
 // A bowl 16 cm across and 6 cm tall, 5 mm wall, on a flat 7 cm base; the origin is the middle
@@ -192,7 +211,7 @@ struct BuiltinObject {
   const char* name;
   ObjectMesh (*make)();
 };
-constexpr BuiltinObject kBuiltinObjects[] = {{"mug", make_mug}, {"bottle", make_bottle}, {"box", make_box}, {"bowl", make_bowl}};
+constexpr BuiltinObject kBuiltinObjects[] = {{"mug", make_mug}, {"bottle", make_bottle}, {"box", make_box}, {"bowl", make_bowl}, {"ball", make_ball}, {"crate", make_crate}};
 
 }  // namespace
 
