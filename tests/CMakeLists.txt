@@ -244,3 +244,25 @@ add_test(NAME cli.body_bad_pose COMMAND ${cli} body --pose sit)
 set_tests_properties(cli.body_bad_pose PROPERTIES PASS_REGULAR_EXPRESSION "--pose must be rest, stand or demo, not 'sit'")
 # The python suite drives this build's toho (python/tests/_paths.py toho_binary).
 set_tests_properties(python.unit PROPERTIES ENVIRONMENT "TOHO_BINARY=$<TARGET_FILE:toho_cli>")
+
+# The motion quality gate (docs/TRAINING.md, "Quality gate"). quality.metrics: its metrics and
+# thresholds on synthetic motion (a smooth curve passes, the same with a 64-cycle wiggle fails);
+# always runs. quality.default_model_gate: python/tools/evaluate.py --gate on TOHO_QUALITY_GATE_MODEL
+# (empty: TOHO_DEFAULT_MODEL, the embedded one) through `toho generate --backend cpu`, about a
+# minute on 2 cores. The current default model, trained only at tau = i/63, fails it
+# (docs/quality/gate-old-default.txt), so the test reports SKIPPED (77) unless TOHO_QUALITY_GATE
+# is ON or the environment sets TOHO_QUALITY_GATE=1 (`TOHO_QUALITY_GATE=1 ctest -R quality`).
+option(TOHO_QUALITY_GATE "Enforce the motion quality gate (quality.default_model_gate) in ctest" OFF)
+set(TOHO_QUALITY_GATE_MODEL "" CACHE FILEPATH "Model for quality.default_model_gate (empty: TOHO_DEFAULT_MODEL)")
+if(TOHO_QUALITY_GATE_MODEL)
+  set(quality_gate_model "${TOHO_QUALITY_GATE_MODEL}")
+else()
+  set(quality_gate_model "${TOHO_DEFAULT_MODEL}")
+endif()
+add_test(NAME quality.metrics COMMAND /usr/bin/python3 -m unittest tests.test_quality
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python)
+add_test(NAME quality.default_model_gate
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/quality/gate_test.sh ${cli} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/quality_gate ${quality_gate_model} ${TOHO_QUALITY_GATE})
+set_tests_properties(quality.default_model_gate PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS quality)
+set_tests_properties(quality.metrics PROPERTIES LABELS quality)
