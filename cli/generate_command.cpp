@@ -29,6 +29,7 @@ const char* const kGenerateHelp =
     "  --body FILE.npz       a SMPL-X model file (default: the procedural body); --gender names it in the npz\n"
     "  --task NAME           one of the model's tasks (default: the first)\n"
     "  --object NAME|FILE    a built-in object (mug, bottle, box, bowl, ball, crate) or an .obj/.ply mesh or point cloud\n"
+    "  --object-scale S      multiplies every coordinate of the object (default 1; e.g. 0.001 for a mesh in mm)\n"
     "  --object-pose X,Y,Z[,RX,RY,RZ]  initial object translation (m) and axis-angle rotation (rad)\n"
     "                        (default -0.15,0.92,1.6: on a table 0.87 m high ahead, a little to the right)\n"
     "  --betas B0,B1,...     up to 10 shape coefficients\n"
@@ -43,7 +44,7 @@ const char* const kGenerateHelp =
     "  --seed N              latent seed (default 0)\n"
     "  --temperature T       scales the latents (default 1)\n"
     "  --variations N        N motions per request, each from its own latent stream\n"
-    "  --requests FILE.jsonl one request per line (keys as the flags: task, object, object_translation, ...)\n"
+    "  --requests FILE.jsonl one request per line (keys as the flags: task, object, object_scale, object_translation, ...)\n"
     "  --backend B           vulkan, cpu or auto (default: auto, a GPU if there is one, else cpu)\n"
     "  --device SELECTOR     Vulkan device index or name substring\n"
     "  --out DIR             output directory (default: toho-out)\n"
@@ -95,6 +96,11 @@ Flags parse_flags(const std::vector<std::string>& args) {
       f.defaults.task = r.value();
     } else if (r.is("--object")) {
       f.defaults.object = r.value();
+    } else if (r.is("--object-scale")) {
+      const std::string text = r.value();
+      const auto v = parse_floats(text, flag, 1, 1);
+      if (!is_object_scale(v[0])) throw UsageError(flag + " must be a positive finite number, not '" + text + "'");
+      f.defaults.object_scale = v[0];
     } else if (r.is("--object-pose")) {
       const auto v = parse_floats(r.value(), flag, 3, 6);
       f.defaults.object_translation = {v[0], v[1], v[2]};

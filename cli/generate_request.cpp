@@ -36,13 +36,17 @@ std::vector<float> tau_and_duration(const std::string& spec, std::optional<doubl
   return tau;
 }
 
-std::shared_ptr<const ObjectShape> object_for(const std::string& source,
-                                              std::map<std::string, std::shared_ptr<const ObjectShape>>& cache) {
-  auto& slot = cache[source];
+using ObjectCache = std::map<std::pair<std::string, float>, std::shared_ptr<const ObjectShape>>;
+
+// Each (source, scale) is loaded once, however many requests use it.
+std::shared_ptr<const ObjectShape> object_for(const std::string& source, float scale, ObjectCache& cache) {
+  auto& slot = cache[{source, scale}];
   if (!slot) {
     const auto names = builtin_object_names();
     const bool builtin = std::find(names.begin(), names.end(), source) != names.end();
-    slot = std::make_shared<const ObjectShape>(builtin ? builtin_object(source) : load_object(source));
+    ObjectLoadOptions options;
+    options.scale = scale;
+    slot = std::make_shared<const ObjectShape>(builtin ? builtin_object(source, options) : load_object(source, options));
   }
   return slot;
 }
@@ -85,6 +89,11 @@ std::vector<float> parse_floats(const std::string& text, const std::string& flag
                      " comma-separated numbers, not '" + text + "'");
   }
   return values;
+}
+
+bool is_object_scale(double scale) {
+  const auto as_float = static_cast<float>(scale);
+  return as_float > 0 && std::isfinite(as_float);
 }
 
 std::vector<float> start_pose_preset(const std::string& name) {
@@ -241,6 +250,11 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           s.task = text();
         } else if (key == "object") {
           s.object = text();
+        } else if (key == "object_scale") {
+          if (!value.is_number() || !is_object_scale(value.get<double>())) {
+            throw UsageError(at + " must be a positive finite number, not " + value.dump());
+          }
+          s.object_scale = value.get<float>();
         } else if (key == "object_translation") {
           read_array(value, at, s.object_translation);
         } else if (key == "object_rotation") {
@@ -285,7 +299,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     if (specs.empty()) throw UsageError(jsonl_path + ": no requests in the file");
   }
 
-  std::map<std::string, std::shared_ptr<const ObjectShape>> objects;
+  ObjectCache objects;
   GroundContact ground(body);
   std::vector<CliRequest> out;
   for (size_t i = 0; i < specs.size(); ++i) {
@@ -295,7 +309,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     GenerateRequest& q = base.request;
     q.task = s.task.empty() ? manifest.tasks.at(0) : s.task;
     try {
-      q.object = object_for(s.object, objects);
+      q.object = object_for(s.object, s.object_scale, objects);
     } catch (const Error& e) {
       throw Error(where + ": object: " + e.what());
     }
@@ -315,6 +329,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     base.fps = s.fps;
     json understood = {{"task", q.task},
                        {"object", s.object},
+                       {"object_scale", s.object_scale},
                        {"object_translation", s.object_translation},
                        {"object_rotation_axis_angle", s.object_axis_angle},
                        {"betas", s.betas},

@@ -27,6 +27,7 @@ std::vector<float> start_pose_preset(const std::string& name);
 struct RequestDefaults {
   std::string task;  // empty: the model's first task
   std::string object = "mug";  // a built-in name or a mesh path
+  float object_scale = 1.0f;   // ObjectLoadOptions::scale: multiplies every coordinate of the object
   // The mug's centre on a table 0.87 m high (as the training data's tables), 1.6 m ahead of the start (+z), 0.15 m to the body's right (-x),
   // just off the straight path.
   std::array<float, 3> object_translation{-0.15f, 0.92f, 1.60f};
@@ -44,6 +45,8 @@ struct RequestDefaults {
   std::optional<double> approach_duration, manipulation_duration;  // seconds; default from frames and fps
 };
 
+// --object-scale and "object_scale": positive and finite once stored as a float.
+bool is_object_scale(double scale);
 // "x,y,z" and friends; throws UsageError naming the flag.
 std::vector<float> parse_floats(const std::string& text, const std::string& flag, size_t min_count, size_t max_count);
 // A start pose: a preset (stand, rest), or a file: .npz (AMASS: poses (N,165) axis-angle and

@@ -222,12 +222,18 @@ set_tests_properties(cli.info_default_and_file PROPERTIES PASS_REGULAR_EXPRESSIO
 add_test(NAME cli.generate_start_pose
   COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/start_pose_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/generate_start_pose)
 set_tests_properties(cli.generate_start_pose PROPERTIES PASS_REGULAR_EXPRESSION "start pose checks passed")
+# Request options read back from the files (docs/USAGE.md): --object-scale.
+add_test(NAME cli.generate_request_options
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/request_options_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/generate_request_options)
+set_tests_properties(cli.generate_request_options PROPERTIES PASS_REGULAR_EXPRESSION "request options checks passed")
 add_test(NAME cli.generate_bad_start_pose COMMAND ${cli} generate --backend cpu --start-pose sit)
 set_tests_properties(cli.generate_bad_start_pose PROPERTIES
   PASS_REGULAR_EXPRESSION "--start-pose: 'sit' is not a start pose preset \\(stand, rest\\) or a \\.npz or \\.json file")
 add_test(NAME cli.generate_bad_start_pose_status COMMAND sh -c "${cli} generate --start-pose sit 2>/dev/null; test $? -eq 2")
 add_test(NAME cli.generate_help COMMAND ${cli} generate --help)
 set_tests_properties(cli.generate_help PROPERTIES PASS_REGULAR_EXPRESSION "--variations N")
+add_test(NAME cli.generate_help_object_scale COMMAND ${cli} generate --help)
+set_tests_properties(cli.generate_help_object_scale PROPERTIES PASS_REGULAR_EXPRESSION "--object-scale S +multiplies every coordinate")
 
 # The training scripts' view of the body and the objects (docs/TRAINING.md).
 add_test(NAME cli.body_npz COMMAND sh -c "${cli} body --npz body_export.npz --force --json && /usr/bin/python3 -c \"import numpy as np; d = np.load('body_export.npz', allow_pickle=False); assert d['weights'].shape == (9770, 55) and d['parents'][0] == -1 and len(str(d['marker_names']).split(',')) == 14, {k: d[k].shape for k in d}; print('body npz ok')\"")

@@ -1,0 +1,58 @@
+#!/bin/sh
+# ctest's cli.generate_request_options: request options of `toho generate` read back from the
+# files it writes (docs/USAGE.md): --object-scale and "object_scale".
+#   tests/cli/request_options_checks.sh TOHO WORK_DIR
+set -eu
+toho=$1
+work=$2
+rm -rf "$work"
+mkdir -p "$work"
+run() { "$toho" generate --backend cpu --frames 5 --quiet --force "$@"; }
+
+# The object's mesh in a .glb: the POSITION bounds of the node named NAME, as "min max" lists.
+cat > "$work/glb_bounds.py" <<'PY'
+import json, struct, sys
+data = open(sys.argv[1], "rb").read()
+length = struct.unpack_from("<I", data, 12)[0]
+d = json.loads(data[20:20 + length])
+node = next(n for n in d["nodes"] if n.get("name") == sys.argv[2])
+position = d["accessors"][d["meshes"][node["mesh"]]["primitives"][0]["attributes"]["POSITION"]]
+print(json.dumps({"min": position["min"], "max": position["max"], "node": node}))
+PY
+
+# --object-scale: the mug twice as large in the glTF, echoed in the request.
+run --format glb,json --out "$work/unit"
+run --format glb,json --out "$work/scaled" --object-scale 2
+/usr/bin/python3 - "$work" <<'PY'
+import json, subprocess, sys
+work = sys.argv[1]
+def bounds(run):
+    out = subprocess.check_output(["/usr/bin/python3", f"{work}/glb_bounds.py", f"{work}/{run}/request_0.glb", "mug"])
+    return json.loads(out)
+unit, scaled = bounds("unit"), bounds("scaled")
+for a, b in zip(unit["min"] + unit["max"], scaled["min"] + scaled["max"]):
+    assert abs(b - 2 * a) < 1e-6, (unit, scaled)
+assert json.load(open(f"{work}/unit/request_0.json"))["request"]["object_scale"] == 1, "default scale"
+assert json.load(open(f"{work}/scaled/request_0.json"))["request"]["object_scale"] == 2, "--object-scale 2"
+PY
+
+# "object_scale" in a requests file overrides the flag, per line.
+printf '{"object": "box", "object_scale": 0.5}\n{"object": "box"}\n' > "$work/scales.jsonl"
+run --format json --out "$work/jsonl" --object-scale 3 --requests "$work/scales.jsonl"
+/usr/bin/python3 - "$work" <<'PY'
+import json, sys
+work = sys.argv[1]
+scales = [json.load(open(f"{work}/jsonl/request_{i}.json"))["request"]["object_scale"] for i in (0, 1)]
+assert scales == [0.5, 3], scales
+PY
+
+# Bad scales: usage errors naming the flag, or the line and the key.
+for bad in 0 -1 abc inf; do
+  if message=$("$toho" generate --object-scale "$bad" 2>&1); then echo "accepted --object-scale $bad"; exit 1; fi
+  case $message in *"--object-scale"*) ;; *) echo "unexpected message: $message"; exit 1 ;; esac
+done
+printf '{"task": "lift"}\n{"object_scale": -2}\n' > "$work/bad.jsonl"
+if message=$("$toho" generate --backend cpu --requests "$work/bad.jsonl" --out "$work/bad" 2>&1); then exit 1; fi
+case $message in *"bad.jsonl:2: 'object_scale' must be a positive finite number"*) ;; *) echo "unexpected message: $message"; exit 1 ;; esac
+
+echo "request options checks passed"
