@@ -21,9 +21,10 @@ const char* const kInitWeightsHelp =
 
 const char* const kInfoHelp =
     "usage: toho info [FILE | --default] [--json]\n"
-    "  Validates a model file and prints its manifest, the parameter count of each network,\n"
-    "  its size and the dtypes it stores. With --default or no FILE: the embedded default model,\n"
-    "  the one toho generate runs without --model.\n";
+    "  Validates a model file and prints its manifest, its envelope (the requests it was trained\n"
+    "  on, when the manifest has one), the parameter count of each network, its size and the\n"
+    "  dtypes it stores. With --default or no FILE: the embedded default model, the one toho\n"
+    "  generate runs without --model.\n";
 
 namespace {
 
@@ -42,6 +43,19 @@ StorageType parse_storage(const std::string& text, const char* command) {
 }
 
 const char* storage_name(StorageType storage) { return weights::dtype_name(weights::file_dtype(storage)); }
+
+// "object_distance [0.4, 4.0] m, betas [-2.0, 2.0]", or why there is none.
+std::string envelope_line(const std::optional<ModelEnvelope>& envelope) {
+  if (!envelope) return "none (no envelope warnings for requests)";
+  std::string line;
+  for (const auto& field : kEnvelopeFields) {
+    const auto& range = (*envelope).*(field.range);
+    if (!range) continue;
+    line += (line.empty() ? "" : ", ") + std::string(field.key) + " [" + nlohmann::json(range->min).dump() + ", " +
+            nlohmann::json(range->max).dump() + "]" + (*field.unit != 0 ? " " + std::string(field.unit) : "");
+  }
+  return line.empty() ? "{} (no ranges)" : line;
+}
 
 }  // namespace
 
@@ -117,6 +131,7 @@ int info_command(const std::vector<std::string>& args) {
   }
   std::cout << shown << ": " << bytes << " bytes, " << model.tensors.size() << " tensors, " << total << " parameters\n"
             << "provenance: " << model.manifest.provenance << "\n"
+            << "envelope: " << envelope_line(model.manifest.envelope) << "\n"
             << "manifest:\n" << nlohmann::json::parse(model.manifest.to_json()).dump(2) << "\n"
             << "networks:\n";
   for (const auto& s : sizes) {

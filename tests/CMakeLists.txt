@@ -128,6 +128,17 @@ add_test(NAME cli.init_weights_and_info
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli.init_weights_and_info PROPERTIES
   PASS_REGULAR_EXPRESSION "inbetween: [0-9]+ parameters in 20 tensors")
+# A model with an envelope (docs/WEIGHTS.md): cli_model's manifest with one added by python/tools/set_envelope.py.
+add_test(NAME cli.make_envelope_model
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/tools/set_envelope.py cli_model.safetensors envelope_model.safetensors
+          --envelope "{\"object_distance\": [0.4, 4.0], \"object_azimuth\": [-180, 180], \"object_height\": [0.0, 1.75], \"object_size\": [0.03, 0.45], \"betas\": [-2.0, 2.0]}"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.make_envelope_model PROPERTIES FIXTURES_SETUP envelope_model FIXTURES_REQUIRED cli_model)
+add_test(NAME cli.info_envelope COMMAND ${cli} info envelope_model.safetensors WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.info_envelope PROPERTIES FIXTURES_REQUIRED envelope_model PASS_REGULAR_EXPRESSION
+  "envelope: object_distance \\[0\\.4, 4\\.0\\] m, object_azimuth \\[-180\\.0, 180\\.0\\] degrees, object_height \\[0\\.0, 1\\.75\\] m, object_size \\[0\\.03, 0\\.45\\] m, betas \\[-2\\.0, 2\\.0\\]\n")
+add_test(NAME cli.info_no_envelope COMMAND ${cli} info ${PROJECT_SOURCE_DIR}/tests/fixtures/tiny_model.safetensors)
+set_tests_properties(cli.info_no_envelope PROPERTIES PASS_REGULAR_EXPRESSION "envelope: none")
 add_test(NAME cli.info_fixture_model COMMAND ${cli} info ${PROJECT_SOURCE_DIR}/tests/fixtures/tiny_model.safetensors)
 set_tests_properties(cli.info_fixture_model PROPERTIES PASS_REGULAR_EXPRESSION "goal_net: [0-9]+ parameters")
 add_test(NAME cli.info_hostile_file COMMAND ${cli} info ${PROJECT_SOURCE_DIR}/tests/hostile/overlap.safetensors)

@@ -142,6 +142,70 @@ TEST(Manifest, ErrorsNameTheKey) {
   expect_error_containing(with([](auto& j) { j.erase("body"); }), "manifest: body is missing");
 }
 
+// The optional envelope (docs/WEIGHTS.md, "The envelope"): absent in older files, kept when given.
+TEST(Manifest, EnvelopeIsOptionalAndRoundTrips) {
+  const ModelManifest plain = tiny_manifest();
+  EXPECT_FALSE(ModelManifest::from_json(plain.to_json()).envelope.has_value());
+  EXPECT_FALSE(nlohmann::json::parse(plain.to_json()).contains("envelope"));
+
+  nlohmann::json j = nlohmann::json::parse(plain.to_json());
+  j["envelope"] = nlohmann::json::parse(R"({"object_distance": [0.4, 4.0], "object_azimuth": [-180, 180],
+      "object_height": [0.0, 1.75], "object_size": [0.03, 0.45], "betas": [-2.0, 2.0]})");
+  const ModelManifest m = ModelManifest::from_json(j.dump());
+  ASSERT_TRUE(m.envelope.has_value());
+  const ModelEnvelope& e = *m.envelope;
+  ASSERT_TRUE(e.object_distance && e.object_azimuth && e.object_height && e.object_size && e.betas);
+  EXPECT_EQ(e.object_distance->min, 0.4);
+  EXPECT_EQ(e.object_distance->max, 4.0);
+  EXPECT_EQ(e.object_azimuth->min, -180.0);
+  EXPECT_EQ(e.object_height->max, 1.75);
+  EXPECT_EQ(e.object_size->min, 0.03);
+  EXPECT_EQ(e.betas->min, -2.0);
+  EXPECT_EQ(nlohmann::json::parse(m.to_json())["envelope"], j["envelope"]);
+  EXPECT_EQ(ModelManifest::from_json(m.to_json()).to_json(), m.to_json());
+
+  // Every key is optional; a range may be a single value.
+  j["envelope"] = {{"betas", {-1.5, 1.5}}, {"object_height", {0.9, 0.9}}};
+  const ModelManifest partial = ModelManifest::from_json(j.dump());
+  ASSERT_TRUE(partial.envelope.has_value());
+  EXPECT_FALSE(partial.envelope->object_distance.has_value());
+  EXPECT_EQ(partial.envelope->betas->max, 1.5);
+  EXPECT_EQ(nlohmann::json::parse(partial.to_json())["envelope"], j["envelope"]);
+  j["envelope"] = nlohmann::json::object();
+  EXPECT_TRUE(ModelManifest::from_json(j.dump()).envelope.has_value());
+
+  // ... and a model file carries it.
+  Model model = init_model(tiny_manifest(), 4);
+  model.manifest.envelope = partial.envelope;
+  const std::string path = temp_path("envelope.safetensors");
+  save_model(model, path);
+  EXPECT_EQ(load_model(path).manifest.to_json(), partial.to_json());
+  std::filesystem::remove(path);
+}
+
+TEST(Manifest, EnvelopeErrorsNameTheKey) {
+  const nlohmann::json good = nlohmann::json::parse(tiny_manifest().to_json());
+  auto with_envelope = [&](const std::string& envelope) {
+    std::string text = good.dump();
+    text.insert(text.size() - 1, ",\"envelope\":" + envelope);  // verbatim, as a writer may have spelled it
+    return [text] { ModelManifest::from_json(text); };
+  };
+  const std::string range = "must be [min, max], two finite numbers with min <= max, found ";
+  expect_error_containing(with_envelope(R"({"object_distance": [4.0, 0.4]})"), "manifest: envelope.object_distance " + range + "[4.0,0.4]");
+  // Non-finite bounds: JSON has no such numbers; the parser refuses an overflow and python's NaN.
+  expect_error_containing(with_envelope(R"({"object_size": [0.1, 1e999]})"), "manifest: not valid JSON: ");
+  expect_error_containing(with_envelope(R"({"betas": [-2, NaN]})"), "manifest: not valid JSON: ");
+  expect_error_containing(with_envelope(R"({"object_height": [0.5]})"), "envelope.object_height " + range + "[0.5]");
+  expect_error_containing(with_envelope(R"({"object_height": [0, 1, 2]})"), "envelope.object_height " + range);
+  expect_error_containing(with_envelope(R"({"object_azimuth": "-90,90"})"), "envelope.object_azimuth " + range);
+  expect_error_containing(with_envelope(R"({"object_azimuth": [-90, "90"]})"), "envelope.object_azimuth " + range);
+  expect_error_containing(with_envelope(R"({"object_azimuth": {"min": -90, "max": 90}})"), "envelope.object_azimuth " + range);
+  expect_error_containing(with_envelope(R"({"object_reach": [0, 1]})"),
+                          "manifest: envelope.object_reach is not an envelope key (object_distance, object_azimuth, "
+                          "object_height, object_size, betas)");
+  expect_error_containing(with_envelope("[0.4, 4.0]"), "manifest: envelope must be an object, found [0.4,4.0]");
+}
+
 TEST(Model, InitIsDeterministicAndSeedDependent) {
   const ModelManifest m = tiny_manifest();
   const Model a = init_model(m, 5), b = init_model(m, 5), c = init_model(m, 6);

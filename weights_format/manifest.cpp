@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -50,6 +51,42 @@ std::vector<std::string> names(const json& root, const char* key) {
       fail(std::string(key) + " entry " + name.dump() + " is not a non-empty string");
     }
     out.push_back(name.get<std::string>());
+  }
+  return out;
+}
+
+std::string envelope_keys() {
+  std::string keys;
+  for (const auto& field : kEnvelopeFields) keys += (keys.empty() ? "" : ", ") + std::string(field.key);
+  return keys;
+}
+
+// "envelope": every key optional, each [min, max], two finite numbers with min <= max.
+ModelEnvelope read_envelope(const json& value) {
+  if (!value.is_object()) fail("envelope must be an object, found " + value.dump());
+  ModelEnvelope envelope;
+  for (auto it = value.begin(); it != value.end(); ++it) {
+    // Not a structured binding: clang before 16 cannot capture one in the lambda.
+    const std::string& key = it.key();
+    const json& range = it.value();
+    const auto field = std::find_if(std::begin(kEnvelopeFields), std::end(kEnvelopeFields),
+                                    [&](const EnvelopeField& f) { return key == f.key; });
+    if (field == std::end(kEnvelopeFields)) fail("envelope." + key + " is not an envelope key (" + envelope_keys() + ")");
+    const std::string expected = "envelope." + key + " must be [min, max], two finite numbers with min <= max, found ";
+    if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number()) {
+      fail(expected + range.dump());
+    }
+    const EnvelopeRange r{range[0].get<double>(), range[1].get<double>()};
+    if (!std::isfinite(r.min) || !std::isfinite(r.max) || r.min > r.max) fail(expected + range.dump());
+    envelope.*(field->range) = r;
+  }
+  return envelope;
+}
+
+json envelope_json(const ModelEnvelope& envelope) {
+  json out = json::object();
+  for (const auto& field : kEnvelopeFields) {
+    if (const auto& r = envelope.*(field.range)) out[field.key] = {r->min, r->max};
   }
   return out;
 }
@@ -126,6 +163,7 @@ ModelManifest ModelManifest::from_json(std::string_view text) {
   m.contact_head = contact.get<bool>();
   m.contact_markers = positive(inbetween, "inbetween.", "contact_markers", 1024);
   m.blend_tau = positive_real(inbetween, "inbetween.", "blend_tau", 0.5);
+  if (const auto envelope = root.find("envelope"); envelope != root.end()) m.envelope = read_envelope(*envelope);
   // Every tensor must stay indexable with 32 bits in the kernels.
   if (m.connector_size() * m.hyper_hidden > 0xffffffffull) {
     fail("inbetween sizes make a connector of " + std::to_string(m.connector_size()) + " x " +
@@ -156,6 +194,7 @@ std::string ModelManifest::to_json() const {
         {"contact_markers", contact_markers},
         {"blend_tau", blend_tau}}},
   };
+  if (envelope) root["envelope"] = envelope_json(*envelope);
   return root.dump();
 }
 

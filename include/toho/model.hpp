@@ -4,10 +4,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "toho/model_envelope.hpp"
 
 namespace toho {
 
@@ -28,6 +31,9 @@ struct ModelManifest {
   bool contact_head = false;
   uint32_t contact_markers = 8;
   double blend_tau = 5.0 / 63.0;
+  // Optional: what the training data covered (include/toho/model_envelope.hpp); none for
+  // models written before it existed.
+  std::optional<ModelEnvelope> envelope;
 
   // Derived sizes (docs/WEIGHTS.md, "Tensors").
   uint32_t pose_size() const { return 6 * joints; }

@@ -144,6 +144,35 @@ class Validation(unittest.TestCase):
         self.assertNotIn("comment", json.loads(m.to_json()))
 
 
+class Envelope(unittest.TestCase):
+    GOOD = {"object_distance": [0.4, 4.0], "object_azimuth": [-180, 180], "object_height": [0.0, 1.75],
+            "object_size": [0.03, 0.45], "betas": [-2.0, 2.0]}
+
+    def test_optional_and_kept(self):
+        self.assertIsNone(mf.preset("tiny").envelope)
+        self.assertNotIn("envelope", json.loads(mf.preset("tiny").to_json()))
+        m = mf.preset("tiny").replace(envelope=self.GOOD)
+        self.assertEqual(m.envelope, self.GOOD)
+        back = mf.Manifest.from_json(m.to_json())
+        self.assertEqual(json.loads(back.to_json())["envelope"], self.GOOD)
+        # Every key is optional, the empty envelope too; a range may be one point.
+        for partial in ({}, {"betas": [-1, 1]}, {"object_height": [0.8, 0.8]}):
+            self.assertEqual(mf.preset("tiny").replace(envelope=partial).envelope, partial)
+
+    def test_bad_envelopes_name_the_key(self):
+        def rejects(envelope, *words):
+            with self.assertRaises(ValueError) as cm:
+                mf.preset("tiny").replace(envelope=envelope)
+            for word in words:
+                self.assertIn(word, str(cm.exception))
+
+        rejects([0.4, 4.0], "envelope must be an object")
+        rejects({"object_reach": [0, 1]}, "envelope.object_reach is not an envelope key", "object_distance")
+        for bad in ([4.0, 0.4], [0, float("nan")], [float("-inf"), 1], [1], [0, 1, 2], "0,1", [0, "1"], [False, 1],
+                    None, {"min": 0, "max": 1}):
+            rejects({"object_distance": bad}, "envelope.object_distance must be [min, max]")
+
+
 class Schema(unittest.TestCase):
     def test_names_and_shapes(self):
         m = mf.preset("paper")

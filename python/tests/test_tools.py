@@ -96,6 +96,37 @@ class RoundTripAndCompare(unittest.TestCase):
         self.assertIn("too short", p.stdout)
 
 
+@unittest.skipUnless(_paths.HAVE_NUMPY, "python3-numpy not installed")
+class SetEnvelope(unittest.TestCase):
+    def test_sets_and_removes_keeping_every_tensor_byte(self):
+        import json
+        from toho_ref import manifest as mf
+        with tempfile.TemporaryDirectory() as d:
+            with_envelope, without = os.path.join(d, "e.safetensors"), os.path.join(d, "n.safetensors")
+            envelope = {"object_distance": [0.4, 4.0], "betas": [-2, 2]}
+            p = tool("set_envelope.py", MODEL, with_envelope, "--envelope", json.dumps(envelope))
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            _, meta, raw = read_safetensors(with_envelope)
+            _, original_meta, original_raw = read_safetensors(MODEL)
+            self.assertEqual(raw, original_raw)
+            self.assertEqual(mf.Manifest.from_json(meta["toho"]).envelope, envelope)
+            p = tool("set_envelope.py", with_envelope, without, "--remove")
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            _, meta, _ = read_safetensors(without)
+            self.assertEqual(json.loads(meta["toho"]), json.loads(original_meta["toho"]))
+
+    def test_rejects_a_bad_envelope(self):
+        with tempfile.TemporaryDirectory() as d:
+            out = os.path.join(d, "bad.safetensors")
+            for envelope, words in (('{"object_size": [0.5, 0.1]}', "envelope.object_size must be [min, max]"),
+                                    ('{"reach": [0, 1]}', "envelope.reach is not an envelope key"),
+                                    ("{nope", "not valid JSON")):
+                p = tool("set_envelope.py", MODEL, out, "--envelope", envelope)
+                self.assertEqual(p.returncode, 1, envelope)
+                self.assertIn(words, p.stderr, envelope)
+                self.assertFalse(os.path.exists(out))
+
+
 @unittest.skipUnless(_paths.HAVE_TORCH, "python3-torch not installed")
 class CheckModel(unittest.TestCase):
     def test_tiny_fixture(self):

@@ -27,7 +27,13 @@ _SECTIONS: Dict[str, Dict[str, str]] = {
         "contact_markers": "int", "blend_tau": "real",
     },
 }
-_TOP_KEYS = ["format", "version", "provenance", "tasks", "goal_tasks"] + list(_SECTIONS)
+# Top-level keys in the order to_json writes them; the optional ones may be absent.
+_OPTIONAL_TOP_KEYS = ("envelope",)
+_TOP_KEYS = ["format", "version", "provenance", "tasks", "goal_tasks"] + list(_SECTIONS) + list(_OPTIONAL_TOP_KEYS)
+
+# The envelope's keys (docs/WEIGHTS.md, "The envelope"), each optional: a [min, max] range of
+# what the training data covered, in the request's canonical frame.
+ENVELOPE_KEYS = ("object_distance", "object_azimuth", "object_height", "object_size", "betas")
 
 
 def _fail(what: str):
@@ -65,7 +71,7 @@ class Manifest:
         return copy.deepcopy(self.data)
 
     def to_json(self) -> str:
-        out = {k: self.data[k] for k in _TOP_KEYS}
+        out = {k: self.data[k] for k in _TOP_KEYS if k in self.data}
         return json.dumps(out, separators=(",", ":"))
 
     def replace(self, **sections) -> "Manifest":
@@ -99,6 +105,12 @@ class Manifest:
         return self.data["body"]["betas"]
 
     @property
+    def envelope(self) -> dict | None:
+        """The envelope's ranges by key, or None for a model without one."""
+        value = self.data.get("envelope")
+        return copy.deepcopy(dict(value)) if value is not None else None
+
+    @property
     def blend_tau(self) -> float:
         return float(self.data["inbetween"]["blend_tau"])
 
@@ -124,7 +136,8 @@ def validate_manifest(data) -> None:
     if not isinstance(require("provenance"), str):
         _fail("provenance must be a string")
     for key in _TOP_KEYS:
-        require(key)
+        if key not in _OPTIONAL_TOP_KEYS:
+            require(key)
     for key in ("tasks", "goal_tasks"):
         names = data[key]
         if not isinstance(names, list) or not names:
@@ -161,6 +174,22 @@ def validate_manifest(data) -> None:
     # blend windows must not overlap); the C++ reader has the same bound.
     if data["inbetween"]["blend_tau"] > 0.5:
         _fail(f"inbetween.blend_tau must be in (0, 0.5], found {json.dumps(data['inbetween']['blend_tau'])}")
+    if "envelope" in data:
+        validate_envelope(data["envelope"])
+
+
+def validate_envelope(envelope) -> None:
+    """Every key optional and one of ENVELOPE_KEYS; each value [min, max], two finite numbers
+    with min <= max. Raises ValueError naming the key (the C++ reader's wording)."""
+    if not isinstance(envelope, Mapping):
+        _fail(f"envelope must be an object, found {json.dumps(envelope)}")
+    for key, value in envelope.items():
+        if key not in ENVELOPE_KEYS:
+            _fail(f"envelope.{key} is not an envelope key ({', '.join(ENVELOPE_KEYS)})")
+        ok = (isinstance(value, (list, tuple)) and len(value) == 2 and all(_is_number(v) and math.isfinite(v) for v in value)
+              and value[0] <= value[1])
+        if not ok:
+            _fail(f"envelope.{key} must be [min, max], two finite numbers with min <= max, found {json.dumps(value)}")
 
 
 # ----------------------------------------------------------------------------------------------
