@@ -63,6 +63,24 @@ def write_sequences(path: str, arrays: Dict[str, np.ndarray]) -> None:
         raise
 
 
+def concatenate_sequences(parts) -> Dict[str, np.ndarray]:
+    """One data set of several that share their tables (fps, tasks, objects and their points):
+    the frame tables and per-sequence tables appended, seq_start shifted."""
+    first = parts[0]
+    for key in ("fps", "tasks", "objects", "object_points"):
+        for part in parts[1:]:
+            if not np.array_equal(part[key], first[key]):
+                raise ValueError(f"cannot concatenate data sets whose '{key}' differ")
+    out = dict(first)
+    frames = [len(p["poses"]) for p in parts]
+    offsets = np.cumsum([0] + frames[:-1])
+    out["seq_start"] = np.concatenate([p["seq_start"] + o for p, o in zip(parts, offsets)])
+    for key in ("seq_frames", "touch_frame", "task", "object", "betas", "poses", "trans", "object_transl",
+                "object_orient", "contacts"):
+        out[key] = np.concatenate([p[key] for p in parts])
+    return out
+
+
 def object_points(toho_binary: str, source: str, scale: float = 1.0) -> np.ndarray:
     """The engine's 2048 object-local surface samples of a built-in object or a mesh file:
     `toho object SOURCE --scale S --npz OUT`, key points."""

@@ -41,3 +41,10 @@ def right_hand_curl(curl: np.ndarray) -> np.ndarray:
     for k, j in enumerate(R_THUMB):
         out[:, 12 + k] = axis_angle(np.broadcast_to(thumb_axis, (F, 3)), curl * (0.55, 0.35, 0.3)[k])
     return out
+
+
+def left_hand_curl(curl: np.ndarray) -> np.ndarray:
+    """right_hand_curl mirrored through the body's x = 0 plane (joints 25..39): a mirrored
+    rotation M R M (M = diag(-1, 1, 1)) has the axis (x, -y, -z)."""
+    M = np.diag([-1.0, 1.0, 1.0])
+    return M @ right_hand_curl(curl) @ M
