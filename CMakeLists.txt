@@ -84,6 +84,7 @@ add_library(toho
   runtime/tau_schedule.cpp
   runtime/inbetweener.cpp
   runtime/generator.cpp
+  runtime/request_envelope.cpp
   runtime/cvae_decoder.cpp
   runtime/version.cpp
   weights_format/dtype.cpp
@@ -114,6 +115,7 @@ add_library(toho
   runtime/object/object_checks.cpp
   runtime/object/object_shape.cpp
   runtime/object/builtin_objects.cpp
+  runtime/object/posed_bounds.cpp
   # Motion exports (docs/EXPORTS.md): glTF binary, AMASS-style .npz, JSON.
   runtime/export/export_input.cpp
   runtime/export/glb_writer.cpp

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "runtime/motion_math.hpp"
+#include "runtime/request_envelope.hpp"
 #include "toho/body_rig.hpp"
 #include "toho/decoder.hpp"
 #include "toho/error.hpp"
@@ -52,6 +53,7 @@ struct Prepared {
   std::vector<float> tau_approach, tau_manipulation;  // the manipulation's starts at 0
   bool manipulation_starts_at_zero = false;  // the caller's schedule did (else 0 was added)
   std::vector<float> z_object, z_touch, z_task;
+  std::vector<std::string> warnings;  // the request runs; these go into its GeneratedMotion
 };
 
 std::string field_error(size_t index, const std::string& what) {
@@ -201,6 +203,14 @@ std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, con
   p.object_rotation = p.frame.rotate(q.object_rotation, false);
   p.object_translation = p.frame.to_canonical({q.object_translation[0] - p.frame.origin[0], q.object_translation[1],
                                                q.object_translation[2] - p.frame.origin[2]});
+
+  // Outside what the model was trained on: a warning per figure, the request still runs.
+  if (m.envelope) {
+    const runtime::RequestFigures figures = runtime::request_figures(*q.object, p.object_rotation, p.object_translation);
+    for (const auto& w : runtime::envelope_warnings(*m.envelope, figures, q.betas)) {
+      p.warnings.push_back("request " + std::to_string(index) + ": " + w);
+    }
+  }
 
   p.z_object.resize(m.object_latent);
   p.z_touch.resize(m.goal_latent);
@@ -407,6 +417,7 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
     }
     g.frames = static_cast<uint32_t>(g.tau.size());
     for (const auto& w : q.object->warnings) g.warnings.push_back("request " + std::to_string(p.index) + ": " + w);
+    g.warnings.insert(g.warnings.end(), p.warnings.begin(), p.warnings.end());
     const float* s = &sampled[uint64_t{r} * sampler.output_size()];
     const runtime::Rotation off = runtime::rotation_from_6d(s + 3);
     Matrix3 off_m;

@@ -233,10 +233,13 @@ set_tests_properties(cli.info_default_and_file PROPERTIES PASS_REGULAR_EXPRESSIO
 add_test(NAME cli.generate_start_pose
   COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/start_pose_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/generate_start_pose)
 set_tests_properties(cli.generate_start_pose PROPERTIES PASS_REGULAR_EXPRESSION "start pose checks passed")
-# Request options read back from the files (docs/USAGE.md): --object-scale.
+# Request options read back from the files (docs/USAGE.md): --object-scale; a request outside the
+# model's envelope is warned about and still written.
 add_test(NAME cli.generate_request_options
-  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/request_options_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/generate_request_options)
-set_tests_properties(cli.generate_request_options PROPERTIES PASS_REGULAR_EXPRESSION "request options checks passed")
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/request_options_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/generate_request_options
+          ${CMAKE_CURRENT_BINARY_DIR}/envelope_model.safetensors)
+set_tests_properties(cli.generate_request_options PROPERTIES PASS_REGULAR_EXPRESSION "request options checks passed"
+  FIXTURES_REQUIRED envelope_model)
 add_test(NAME cli.generate_bad_start_pose COMMAND ${cli} generate --backend cpu --start-pose sit)
 set_tests_properties(cli.generate_bad_start_pose PROPERTIES
   PASS_REGULAR_EXPRESSION "--start-pose: 'sit' is not a start pose preset \\(stand, rest\\) or a \\.npz or \\.json file")

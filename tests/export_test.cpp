@@ -551,6 +551,12 @@ TEST_F(ExportTest, MotionJsonHoldsEveryFrameAndTheRequest) {
     EXPECT_EQ(data["contacts"].size(), m.frames);
     EXPECT_EQ(d["contact_names"][0], "left_heel");
   }
+  // The generator's warnings for the request, as they are.
+  EXPECT_EQ(d["warnings"], json(m.warnings));
+  GeneratedMotion warned = m;
+  warned.warnings = {"request 0: object_distance 10.00 m is outside the model's envelope [0.40, 4.00] m"};
+  write_motion_json(path, input_for(g, &warned), kFrameRate);
+  EXPECT_EQ(json::parse(read_text(path))["warnings"], json(warned.warnings));
   // Without a request, "request" is null; without a model name, "model" is.
   EXPECT_TRUE(d["model"].is_null());
   write_motion_json(path, input_for(g), kFrameRate);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "runtime/request_envelope.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/vulkan_fixture.hpp"
 
@@ -211,6 +212,69 @@ TEST_F(GeneratorTest, BadRequestsAreNamedAndTheOthersRun) {
       EXPECT_EQ(motions[i].frames, 0u);
     }
   }
+}
+
+// The model's envelope (docs/WEIGHTS.md, "The envelope"): the figures of a request, and a
+// warning per figure outside its range; the request still runs.
+TEST(GeneratorEnvelope, FiguresOfARequestInItsCanonicalFrame) {
+  // The 10 x 6 x 4 cm box turned 90 degrees about z: its 10 cm side is now vertical.
+  const ObjectShape box = builtin_object("box");
+  const float half_pi = 1.5707963267948966f;
+  const auto f = runtime::request_figures(box, rotation_from_axis_angle({0, 0, half_pi}), {1.0f, 0.8f, 1.0f});
+  EXPECT_NEAR(f.object_distance, std::sqrt(2.0), 1e-6);
+  EXPECT_NEAR(f.object_azimuth, 45.0, 1e-5);
+  EXPECT_NEAR(f.object_height, 0.8 - 0.05, 1e-6);
+  EXPECT_NEAR(f.object_size, 0.1, 1e-6) << "the object-local box, whatever the pose";
+  // To the person's right (-x) and behind; unturned, 1 cm into the floor (its 6 cm side is vertical).
+  const auto g = runtime::request_figures(box, rotation_from_axis_angle({0, 0, 0}), {-0.5f, 0.02f, -1.0f});
+  EXPECT_NEAR(g.object_azimuth, -180.0 + 26.565051177077986, 1e-5);
+  EXPECT_NEAR(g.object_height, -0.01, 1e-6);
+}
+
+TEST(GeneratorEnvelope, RequestsOutsideItAreWarnedAboutAndStillRun) {
+  Model model = well_conditioned(load_model(kModel));
+  ModelEnvelope envelope;
+  envelope.object_distance = {0.4, 4.0};
+  envelope.object_azimuth = {-90, 90};
+  envelope.object_height = {0.0, 1.75};
+  envelope.object_size = {0.03, 0.45};
+  envelope.betas = {-2.0, 2.0};
+  model.manifest.envelope = envelope;
+  auto cpu = make_cpu_backend();
+  const Generator generator(*cpu, model, procedural_body());
+  // The rest pose facing +z from the origin; a 10 cm cube of points.
+  std::vector<float> cube;
+  for (int i = 0; i < 8; ++i) cube.insert(cube.end(), {i & 1 ? 0.05f : -0.05f, i & 2 ? 0.05f : -0.05f, i & 4 ? 0.05f : -0.05f});
+  const auto object = std::make_shared<ObjectShape>(object_from_points("cube", cube));
+  auto request = [&](std::array<float, 3> at) {
+    GenerateRequest q;
+    q.task = "lift";
+    q.object = object;
+    q.object_translation = at;
+    q.approach.tau = tau_uniform(6);
+    q.manipulation.tau = tau_uniform(5);
+    return q;
+  };
+  std::vector<GenerateRequest> requests = {request({0.0f, 0.9f, 10.0f}), request({0.2f, 0.9f, 1.0f}),
+                                           request({0.5f, 0.9f, -1.0f}), request({0.2f, 2.5f, 1.0f}),
+                                           request({0.2f, 0.9f, 1.0f})};
+  requests[4].betas[3] = 2.5f;
+  const auto motions = generator.generate(requests);
+  const std::vector<std::vector<std::string>> expected = {
+      {"request 0: object_distance 10.00 m is outside the model's envelope [0.40, 4.00] m"},
+      {},
+      {"request 2: object_azimuth 153.43 degrees is outside the model's envelope [-90.00, 90.00] degrees"},
+      {"request 3: object_height 2.45 m is outside the model's envelope [0.00, 1.75] m"},
+      {"request 4: betas[3] 2.50 is outside the model's envelope [-2.00, 2.00]"}};
+  for (size_t i = 0; i < requests.size(); ++i) {
+    EXPECT_TRUE(motions[i].error.empty()) << motions[i].error;
+    EXPECT_EQ(motions[i].frames, 10u) << "request " << i << " still runs";
+    EXPECT_EQ(motions[i].warnings, expected[i]) << "request " << i;
+  }
+  // Without an envelope, none of them is warned about.
+  model.manifest.envelope.reset();
+  const Generator without(*cpu, model, procedural_body());
+  for (const auto& g : without.generate(requests)) EXPECT_TRUE(g.warnings.empty()) << g.warnings.front();
 }
 
 }  // namespace

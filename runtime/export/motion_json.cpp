@@ -79,6 +79,8 @@ void write_motion_json(const std::filesystem::path& path, const MotionExportInpu
   document["object"] = input.object == nullptr ? json(nullptr)
                                                : json{{"name", input.object->name},
                                                       {"kind", input.object->is_point_cloud() ? "points" : "mesh"}};
+  // What the generator warned about this request (e.g. outside the model's envelope).
+  document["warnings"] = m.warnings;
   document["frames"] = n;
   document["fps"] = frame_rate;
   document["duration"] = number(m.time.back());

@@ -1,10 +1,12 @@
 #!/bin/sh
 # ctest's cli.generate_request_options: request options of `toho generate` read back from the
-# files it writes (docs/USAGE.md): --object-scale and "object_scale".
-#   tests/cli/request_options_checks.sh TOHO WORK_DIR
+# files it writes (docs/USAGE.md): --object-scale and "object_scale"; the warning for a request
+# outside the model's envelope (ENVELOPE_MODEL: a model file whose manifest has one).
+#   tests/cli/request_options_checks.sh TOHO WORK_DIR ENVELOPE_MODEL
 set -eu
 toho=$1
 work=$2
+envelope_model=$3
 rm -rf "$work"
 mkdir -p "$work"
 run() { "$toho" generate --backend cpu --frames 5 --quiet --force "$@"; }
@@ -54,5 +56,27 @@ done
 printf '{"task": "lift"}\n{"object_scale": -2}\n' > "$work/bad.jsonl"
 if message=$("$toho" generate --backend cpu --requests "$work/bad.jsonl" --out "$work/bad" 2>&1); then exit 1; fi
 case $message in *"bad.jsonl:2: 'object_scale' must be a positive finite number"*) ;; *) echo "unexpected message: $message"; exit 1 ;; esac
+
+# Outside the model's envelope (object_distance [0.4, 4.0] m): a warning on stderr, in the --json
+# summary and in the .json export; the request still runs and its files are written.
+warning="request 0: object_distance 10.00 m is outside the model's envelope [0.40, 4.00] m"
+"$toho" generate --backend cpu --frames 5 --force --model "$envelope_model" --object-pose 0,0.9,10 \
+  --out "$work/far" > "$work/far.out" 2> "$work/far.err"
+grep -qF "toho generate: warning: $warning" "$work/far.err" || { cat "$work/far.err"; exit 1; }
+"$toho" generate --backend cpu --frames 5 --force --model "$envelope_model" --object-pose 0,0.9,10 \
+  --out "$work/far" --json > "$work/far.json"
+"$toho" generate --backend cpu --frames 5 --force --model "$envelope_model" --out "$work/near" 2> "$work/near.err"
+/usr/bin/python3 - "$work" "$warning" <<'PY'
+import json, os, sys
+work, warning = sys.argv[1], sys.argv[2]
+for ext in ("glb", "npz", "json"):
+    assert os.path.getsize(f"{work}/far/request_0.{ext}") > 0, ext
+summary = json.load(open(f"{work}/far.json"))["outputs"][0]
+assert summary["warnings"] == [warning] and "error" not in summary, summary
+assert json.load(open(f"{work}/far/request_0.json"))["warnings"] == [warning]
+# The default request (the mug on the table 1.6 m ahead) is inside: no warning.
+assert "warning" not in open(f"{work}/near.err").read()
+assert json.load(open(f"{work}/near/request_0.json"))["warnings"] == []
+PY
 
 echo "request options checks passed"
