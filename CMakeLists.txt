@@ -122,6 +122,7 @@ add_library(toho
   runtime/export/gltf_motion.cpp
   runtime/export/amass_npz.cpp
   runtime/export/motion_json.cpp
+  runtime/export/scene_support.cpp
 )
 add_library(toho::toho ALIAS toho)
 toho_embed_file(toho toho_default_model "${TOHO_DEFAULT_MODEL}")

@@ -32,6 +32,8 @@ const char* const kGenerateHelp =
     "  --object-scale S      multiplies every coordinate of the object (default 1; e.g. 0.001 for a mesh in mm)\n"
     "  --object-pose X,Y,Z[,RX,RY,RZ]  initial object translation (m) and axis-angle rotation (rad)\n"
     "                        (default -0.15,0.92,1.6: on a table 0.87 m high ahead, a little to the right)\n"
+    "  --support auto|none   auto (default): the exported scene has a box under an object that starts at least\n"
+    "                        2 cm above the floor (a table top 0.15 m wider than the object); none: no box\n"
     "  --betas B0,B1,...     up to 10 shape coefficients\n"
     "  --start-pose P|FILE   start pose: a preset, stand (default, arms down) or rest (T-pose), or a file:\n"
     "                        .npz (AMASS poses/trans, frame 0) or .json (pose_axis_angle or pose_6d, translation);\n"
@@ -108,6 +110,10 @@ Flags parse_flags(const std::vector<std::string>& args) {
         if (v.size() != 6) throw UsageError(flag + " takes 3 or 6 numbers");
         f.defaults.object_axis_angle = {v[3], v[4], v[5]};
       }
+    } else if (r.is("--support")) {
+      const std::string mode = r.value();
+      if (mode != "auto" && mode != "none") throw UsageError(flag + " must be auto or none, not '" + mode + "'");
+      f.defaults.support = mode == "auto";
     } else if (r.is("--betas")) {
       const auto v = parse_floats(r.value(), flag, 1, kBodyShapes);
       f.defaults.betas = {};
@@ -293,8 +299,13 @@ int generate_command(const std::vector<std::string>& args) {
       summary["outputs"].push_back(entry);
       continue;
     }
-    const MotionExportInput input{&g, &body, requests[i].request.betas, requests[i].request.object.get(), requests[i].name,
-                                  model_info};
+    const MotionExportInput input{&g,
+                                  &body,
+                                  requests[i].request.betas,
+                                  requests[i].request.object.get(),
+                                  requests[i].name,
+                                  model_info,
+                                  requests[i].support};
     for (const auto& ext : formats) {
       const auto path = std::filesystem::path(f.out) / (requests[i].name + "." + ext);
       if (ext == "glb") write_glb(path, input);

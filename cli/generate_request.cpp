@@ -255,6 +255,10 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
             throw UsageError(at + " must be a positive finite number, not " + value.dump());
           }
           s.object_scale = value.get<float>();
+        } else if (key == "support") {
+          const std::string mode = text();
+          if (mode != "auto" && mode != "none") throw UsageError(at + " must be \"auto\" or \"none\", not " + value.dump());
+          s.support = mode == "auto";
         } else if (key == "object_translation") {
           read_array(value, at, s.object_translation);
         } else if (key == "object_rotation") {
@@ -291,7 +295,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
         } else {
           throw UsageError(at + " is not a request key (task, object, object_translation, object_rotation, betas, "
                                 "start_pose, start_translation, seed, variations, approach_tau, manipulation_tau, fps, "
-                                "approach_duration, manipulation_duration)");
+                                "approach_duration, manipulation_duration, support)");
         }
       }
       specs.emplace_back(std::move(s), where);
@@ -327,6 +331,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     q.manipulation.tau = tau_and_duration(s.manipulation_tau, s.manipulation_duration, s.fps, q.manipulation.duration_seconds,
                                           where + ": manipulation");
     base.fps = s.fps;
+    if (s.support) base.support = support_under(*q.object, q.object_rotation, q.object_translation);
     json understood = {{"task", q.task},
                        {"object", s.object},
                        {"object_scale", s.object_scale},
@@ -340,7 +345,8 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
                        {"approach", {{"tau", s.approach_tau}, {"frames", q.approach.tau.size()}, {"seconds", q.approach.duration_seconds}}},
                        {"manipulation",
                         {{"tau", s.manipulation_tau}, {"frames", q.manipulation.tau.size()}, {"seconds", q.manipulation.duration_seconds}}},
-                       {"fps", s.fps}};
+                       {"fps", s.fps},
+                       {"support", s.support ? "auto" : "none"}};
     for (uint32_t v = 0; v < s.variations; ++v) {
       CliRequest r = base;
       r.request.stream = static_cast<int64_t>(out.size());

@@ -15,6 +15,7 @@ struct CliRequest {
   std::string name;        // output file stem
   double fps = 30.0;       // the npz's mocap_frame_rate
   std::string understood;  // the request as understood, as JSON
+  std::optional<SupportBox> support;  // the exported scene's box under the object (--support auto)
 };
 
 // A start pose preset ("stand", "rest"; include/toho/body_pose.hpp) as 55 x 6 (6D rows).
@@ -32,6 +33,7 @@ struct RequestDefaults {
   // just off the straight path.
   std::array<float, 3> object_translation{-0.15f, 0.92f, 1.60f};
   AxisAngle object_axis_angle{};
+  bool support = true;  // --support auto: a box under an object that starts above the floor
   std::array<float, kBodyShapes> betas{};
   std::string start_pose_source = "stand";  // a preset name or the file the pose came from
   std::vector<float> start_pose = start_pose_preset("stand");  // 55 x 6

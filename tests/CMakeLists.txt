@@ -234,7 +234,7 @@ add_test(NAME cli.generate_start_pose
   COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/start_pose_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/generate_start_pose)
 set_tests_properties(cli.generate_start_pose PROPERTIES PASS_REGULAR_EXPRESSION "start pose checks passed")
 # Request options read back from the files (docs/USAGE.md): --object-scale; a request outside the
-# model's envelope is warned about and still written.
+# model's envelope is warned about and still written; --support, the box under the object.
 add_test(NAME cli.generate_request_options
   COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/request_options_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/generate_request_options
           ${CMAKE_CURRENT_BINARY_DIR}/envelope_model.safetensors)

@@ -404,6 +404,9 @@ TEST_F(ExportTest, BadInputsAreErrorsNamingTheFileAndWriteNothing) {
   in = input_for(g);
   in.betas[3] = INFINITY;
   expect_error(in, "betas hold a non-finite value");
+  in = input_for(g);
+  in.support = SupportBox{{0.0f, 0.0f, 1.0f}, {1.0f, 0.8f, 0.5f}};
+  expect_error(in, "support is not a box");
 
   EXPECT_THROW(write_amass_npz(path, input_for(g), 0.0), Error);
   EXPECT_THROW(write_motion_json(path, input_for(g), kFrameRate, "{not json"), Error);
@@ -450,6 +453,75 @@ std::string read_text(const fs::path& path) {
   return s.str();
 }
 
+// The support under an object that starts above the floor (scene_support.hpp): a static box
+// node "support" whose top is the object's lowest point, with its own material; none on the floor.
+TEST_F(ExportTest, GlbAndJsonHoldTheSupportUnderTheObject) {
+  const Generated& g = generated();
+  const Matrix3& rotation = g.request.object_rotation;
+  const auto& translation = g.request.object_translation;
+  const std::optional<SupportBox> support = support_under(*g.mug, rotation, translation);
+  ASSERT_TRUE(support.has_value());
+  // The mug's vertices at the start pose: the lowest and the xz extent.
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t v = 0; v < g.mug->vertex_count(); ++v) {
+    for (int r = 0; r < 3; ++r) {
+      double x = translation[r];
+      for (int c = 0; c < 3; ++c) x += double{rotation[3 * r + c]} * g.mug->vertices[3 * v + c];
+      lo[r] = std::min(lo[r], x), hi[r] = std::max(hi[r], x);
+    }
+  }
+  const double lowest = lo[1];
+  EXPECT_EQ(support->min[1], 0.0f);
+  EXPECT_NEAR(support->max[1], lowest, 1e-6);
+  for (const int axis : {0, 2}) {
+    const double side = support->max[axis] - support->min[axis];
+    EXPECT_NEAR(side, std::max(hi[axis] - lo[axis] + 2 * kSupportMargin, double{kSupportMinSide}), 1e-5) << axis;
+    EXPECT_NEAR(0.5 * (support->max[axis] + support->min[axis]), 0.5 * (hi[axis] + lo[axis]), 1e-6) << axis;
+  }
+
+  MotionExportInput in = input_for(g);
+  in.support = support;
+  write_glb(dir_ / "support.glb", in);
+  const Glb glb(dir_ / "support.glb");
+  const json& d = glb.document;
+  ASSERT_EQ(d["nodes"].size(), kBodyJoints + 3);
+  const json& node = d["nodes"][kBodyJoints + 2];
+  EXPECT_EQ(node["name"], "support");
+  EXPECT_EQ(d["scenes"][0]["nodes"], json({kBodyJoints, 0, kBodyJoints + 1, kBodyJoints + 2}));
+  const std::vector<float> origin = node["translation"].get<std::vector<float>>();
+  const uint32_t mesh = node["mesh"].get<uint32_t>();
+  const json& position = d["accessors"][d["meshes"][mesh]["primitives"][0]["attributes"]["POSITION"].get<uint32_t>()];
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_NEAR(origin[axis] + position["min"][axis].get<float>(), support->min[axis], 1e-6) << axis;
+    EXPECT_NEAR(origin[axis] + position["max"][axis].get<float>(), support->max[axis], 1e-6) << axis;
+  }
+  EXPECT_EQ(origin[1] + position["max"][1].get<float>(), support->max[1]) << "the top is the object's lowest point";
+  EXPECT_EQ(glb.attribute<float>("POSITION", mesh).size(), 24u * 3);
+  EXPECT_TRUE(glb.channel(kBodyJoints + 2, "translation").empty()) << "the support does not move";
+  const json& materials = d["materials"];
+  const uint32_t material = d["meshes"][mesh]["primitives"][0]["material"].get<uint32_t>();
+  EXPECT_EQ(materials[material]["name"], "support");
+  for (uint32_t other = 0; other < material; ++other) {
+    EXPECT_NE(materials[other]["pbrMetallicRoughness"]["baseColorFactor"],
+              materials[material]["pbrMetallicRoughness"]["baseColorFactor"]);
+  }
+
+  write_motion_json(dir_ / "support.json", in, kFrameRate);
+  const json j = json::parse(read_text(dir_ / "support.json"));
+  EXPECT_EQ(j["support"].size(), 2u);
+  EXPECT_EQ(j["support"]["min"].get<std::vector<float>>(), std::vector<float>(support->min.begin(), support->min.end()));
+  EXPECT_EQ(j["support"]["max"].get<std::vector<float>>(), std::vector<float>(support->max.begin(), support->max.end()));
+  write_motion_json(dir_ / "none.json", input_for(g), kFrameRate);
+  EXPECT_FALSE(json::parse(read_text(dir_ / "none.json")).contains("support"));
+
+  // On the floor (its lowest point under 2 cm up): no support.
+  std::array<float, 3> low = translation;
+  low[1] = static_cast<float>(translation[1] - lowest + 0.019);
+  EXPECT_FALSE(support_under(*g.mug, rotation, low).has_value());
+  low[1] = static_cast<float>(translation[1] - lowest + 0.021);
+  EXPECT_TRUE(support_under(*g.mug, rotation, low).has_value());
+}
+
 // The Khronos glTF-Validator, as installed by scripts/install-gltf-validator.sh (ctest's
 // export.gltf_validator runs the install, then this test with TOHO_REQUIRE_GLTF_VALIDATOR=1).
 TEST_F(ExportTest, KhronosValidatorFindsNoErrorsOrWarnings) {
@@ -461,7 +533,10 @@ TEST_F(ExportTest, KhronosValidatorFindsNoErrorsOrWarnings) {
   const Generated& g = generated();
   const ObjectShape cloud = object_from_points("blob", {0.0f, 0.0f, 0.0f, 0.05f, 0.0f, 0.0f, 0.0f, 0.05f, 0.0f});
   MotionExportInput in = input_for(g);
+  in.support = support_under(*g.mug, g.request.object_rotation, g.request.object_translation);
+  ASSERT_TRUE(in.support.has_value());
   write_glb(dir_ / "mug.glb", in);
+  in.support.reset();
   in.object = &cloud;
   write_glb(dir_ / "cloud.glb", in);
   in.object = nullptr;

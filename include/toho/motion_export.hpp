@@ -1,7 +1,7 @@
 #pragma once
 // Motion exports people can open (docs/EXPORTS.md):
-//   write_glb          glTF 2.0 binary: the shaped, skinned body, its 55-joint skeleton, the object
-//                      and one animation (Blender, three.js, any glTF viewer)
+//   write_glb          glTF 2.0 binary: the shaped, skinned body, its 55-joint skeleton, the object,
+//                      its support and one animation (Blender, three.js, any glTF viewer)
 //   write_amass_npz    AMASS-style .npz: SMPL-X axis-angle poses, transl, betas (numpy, the
 //                      Blender SMPL-X add-on), plus the object's motion and the frame times
 //   write_motion_json  every per-frame output as JSON arrays, with the request
@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -18,6 +19,7 @@
 #include "toho/body.hpp"
 #include "toho/generator.hpp"
 #include "toho/object.hpp"
+#include "toho/scene_support.hpp"
 
 namespace toho {
 
@@ -35,6 +37,9 @@ struct MotionExportInput {
   const ObjectShape* object = nullptr;      // null: no object in the glTF (the npz and JSON keep its pose)
   std::string name;                         // names the glTF scene and animation, e.g. "request_0"
   MotionModelInfo model;                    // the JSON export's "model"
+  // A static box under the object's start (support_under, scene_support.hpp): the glTF's
+  // "support" node and the JSON's "support"; none: neither (the npz never has one).
+  std::optional<SupportBox> support;
 };
 
 void write_glb(const std::filesystem::path& path, const MotionExportInput& input);

@@ -107,6 +107,14 @@ void check_export_input(const std::filesystem::path& path, const MotionExportInp
     if (!all_finite(*field)) check.fail("body '" + body.name + "' holds a non-finite value");
   }
 
+  if (input.support) {
+    const SupportBox& box = *input.support;
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!std::isfinite(box.min[axis]) || !std::isfinite(box.max[axis]) || box.min[axis] > box.max[axis]) {
+        check.fail("support is not a box: each min must be finite and <= its max");
+      }
+    }
+  }
   if (input.object != nullptr) {
     const ObjectShape& o = *input.object;
     const std::vector<float>& positions = o.is_point_cloud() ? o.points : o.vertices;

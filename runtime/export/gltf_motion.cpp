@@ -94,6 +94,40 @@ uint32_t add_object_mesh(exports::GltfBuilder& gltf, const ObjectShape& object, 
   return gltf.append("meshes", {{"name", object.name}, {"primitives", json::array({primitive})}});
 }
 
+// A closed box with its origin at the middle of its bottom face: 4 vertices per face (flat
+// normals), triangles counter-clockwise seen from outside.
+uint32_t add_support_mesh(exports::GltfBuilder& gltf, const SupportBox& box, uint32_t support_material) {
+  const float hx = 0.5f * (box.max[0] - box.min[0]), hz = 0.5f * (box.max[2] - box.min[2]);
+  const float height = box.max[1] - box.min[1];
+  std::vector<float> positions, normals;
+  std::vector<uint32_t> indices;
+  // Per face: its outward axis and sign; the corners walk (u, v) counter-clockwise around it.
+  for (int axis = 0; axis < 3; ++axis) {
+    for (const float sign : {-1.0f, 1.0f}) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const auto first = static_cast<uint32_t>(positions.size() / 3);
+      const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+      for (const auto& c : corners) {
+        std::array<float, 3> unit{};
+        unit[axis] = sign, unit[u] = c[0] * sign, unit[v] = c[1];
+        positions.insert(positions.end(), {unit[0] * hx, 0.5f * height * (unit[1] + 1.0f), unit[2] * hz});
+        std::array<float, 3> n{};
+        n[axis] = sign;
+        normals.insert(normals.end(), n.begin(), n.end());
+      }
+      indices.insert(indices.end(), {first, first + 1, first + 2, first, first + 2, first + 3});
+    }
+  }
+  json primitive = {
+      {"attributes",
+       {{"POSITION", gltf.add_accessor(positions, AccessorType::vec3, BufferTarget::vertices, true)},
+        {"NORMAL", gltf.add_accessor(normals, AccessorType::vec3, BufferTarget::vertices, false)}}},
+      {"indices", gltf.add_accessor(std::span<const uint32_t>(indices), AccessorType::scalar, BufferTarget::indices)},
+      {"material", support_material},
+      {"mode", kModeTriangles}};
+  return gltf.append("meshes", {{"name", "support"}, {"primitives", json::array({primitive})}});
+}
+
 std::vector<std::byte> glb_image(const MotionExportInput& input) {
   const GeneratedMotion& m = *input.motion;
   const BodyModel& body = *input.body;
@@ -162,6 +196,14 @@ std::vector<std::byte> glb_image(const MotionExportInput& input) {
                   {"translation", std::vector<float>(m.object_translation.begin(), m.object_translation.begin() + 3)},
                   {"rotation", q0}});
     scene_nodes.push_back(*object_node);
+  }
+  // The support: static, its origin at the middle of its bottom face.
+  if (input.support) {
+    const SupportBox& box = *input.support;
+    const uint32_t support_material = gltf.append("materials", material("support", {0.48f, 0.40f, 0.32f, 1.0f}, 0.8f));
+    const std::vector<float> origin = {0.5f * (box.min[0] + box.max[0]), box.min[1], 0.5f * (box.min[2] + box.max[2])};
+    scene_nodes.push_back(gltf.append(
+        "nodes", {{"name", "support"}, {"mesh", add_support_mesh(gltf, box, support_material)}, {"translation", origin}}));
   }
   document["scenes"] = json::array({{{"name", name}, {"nodes", scene_nodes}}});
   document["scene"] = 0;

@@ -81,6 +81,10 @@ void write_motion_json(const std::filesystem::path& path, const MotionExportInpu
                                                       {"kind", input.object->is_point_cloud() ? "points" : "mesh"}};
   // What the generator warned about this request (e.g. outside the model's envelope).
   document["warnings"] = m.warnings;
+  if (input.support) {
+    document["support"] = {{"min", nested(input.support->min, std::vector<uint64_t>{3})},
+                           {"max", nested(input.support->max, std::vector<uint64_t>{3})}};
+  }
   document["frames"] = n;
   document["fps"] = frame_rate;
   document["duration"] = number(m.time.back());
