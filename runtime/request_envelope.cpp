@@ -12,17 +12,22 @@ namespace {
 
 constexpr double kDegreesPerRadian = 180.0 / 3.14159265358979323846;
 
-std::string two_decimals(double value) {
+std::string fixed(double value, int decimals) {
   char text[64];
-  std::snprintf(text, sizeof text, "%.2f", value);
+  std::snprintf(text, sizeof text, "%.*f", decimals, value);
   return text;
 }
 
-// "<what> <value> <unit> is outside the model's envelope [<min>, <max>] <unit>".
+// "<what> <value> <unit> is outside the model's envelope [<min>, <max>] <unit>", with two
+// decimals, or as many more (up to 6) as it takes for the value not to read as the bound it
+// passed: 0.0596 beside [0.06, ...], not 0.06.
 std::string outside(const std::string& what, double value, const EnvelopeRange& range, const std::string& unit) {
+  const double bound = value < range.min ? range.min : range.max;
+  int decimals = 2;
+  while (decimals < 6 && fixed(value, decimals) == fixed(bound, decimals)) ++decimals;
   const std::string suffix = unit.empty() ? "" : " " + unit;
-  return what + " " + two_decimals(value) + suffix + " is outside the model's envelope [" + two_decimals(range.min) +
-         ", " + two_decimals(range.max) + "]" + suffix;
+  return what + " " + fixed(value, decimals) + suffix + " is outside the model's envelope [" +
+         fixed(range.min, decimals) + ", " + fixed(range.max, decimals) + "]" + suffix;
 }
 
 }  // namespace

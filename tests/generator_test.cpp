@@ -231,6 +231,23 @@ TEST(GeneratorEnvelope, FiguresOfARequestInItsCanonicalFrame) {
   EXPECT_NEAR(g.object_height, -0.01, 1e-6);
 }
 
+TEST(GeneratorEnvelope, WarningsShowTheValueApartFromTheBound) {
+  ModelEnvelope envelope;
+  envelope.object_size = {0.06, 0.45};
+  envelope.object_height = {0.0, 1.75};
+  runtime::RequestFigures f;
+  f.object_size = 0.0596;
+  f.object_height = 0.8;
+  const std::vector<float> betas(10, 0.0f);
+  EXPECT_EQ(runtime::envelope_warnings(envelope, f, betas),
+            std::vector<std::string>{"object_size 0.0596 m is outside the model's envelope [0.0600, 0.4500] m"});
+  f.object_size = 0.5;
+  f.object_height = -0.1;
+  EXPECT_EQ(runtime::envelope_warnings(envelope, f, betas),
+            (std::vector<std::string>{"object_height -0.10 m is outside the model's envelope [0.00, 1.75] m",
+                                      "object_size 0.50 m is outside the model's envelope [0.06, 0.45] m"}));
+}
+
 TEST(GeneratorEnvelope, RequestsOutsideItAreWarnedAboutAndStillRun) {
   Model model = well_conditioned(load_model(kModel));
   ModelEnvelope envelope;
