@@ -22,9 +22,11 @@ if _paths.HAVE_TORCH:
     from toho_train import frames as FR
     from toho_train import toy_data
     from toho_train.goal_net import GoalNetObjective
+    from toho_train import inbetweener as IB
     from toho_train.inbetweener import InbetweenObjective
     from toho_train.object_sampler import ObjectSamplerObjective
     from toho_train.procedural.rig import BodyArrays, PosedBody
+    from toho_train import samples as SM
     from toho_train.samples import build_samples, inbetween_targets, sequence_windows
 
 
@@ -199,15 +201,26 @@ class Samples(unittest.TestCase):
         self.s = self.fx.samples
 
     def test_windows(self):
-        w = sequence_windows(127, 63)
-        starts = sorted(int(idx[0]) for idx, _ in w)
-        self.assertEqual(starts, [0, 16, 32, 48, 63])  # the approach is the first stride window
-        for idx, tau in w:
-            self.assertEqual(len(idx), 64)
-            self.assertEqual((float(tau[0]), float(tau[-1])), (0.0, 1.0))
-        long = sequence_windows(200, 40)  # approach too short, manipulation resampled
-        self.assertEqual(int(long[0][0][0]), 40)
-        self.assertEqual(int(long[0][0][-1]), 199)
+        self.assertEqual([SM.window_frames(f) for f in (20, 30, 60)], [64, 95, 190])
+        self.assertEqual([SM.window_stride(f) for f in (20, 30, 60)], [16, 24, 47])
+        w = sequence_windows(127, 63, 20)  # the 20 fps procedural sequence: the paper's windows
+        self.assertEqual(sorted(w), [(0, 63), (16, 79), (32, 95), (48, 111), (63, 126)])  # approach = first
+        # 60 fps, 379 frames, touch 189: both segments and five 190-frame windows, one a duplicate.
+        w = sequence_windows(379, 189, 60)
+        self.assertEqual(w[:2], [(0, 189), (189, 378)])
+        self.assertEqual(sorted(w[2:]), [(47, 236), (94, 283), (141, 330), (188, 377)])
+        # Shorter than a paper window: the two segments only, of any length.
+        self.assertEqual(sequence_windows(150, 40, 60), [(0, 40), (40, 149)])
+        self.assertEqual(sequence_windows(30, 10, 30), [(0, 10), (10, 29)])
+
+    def test_windows_of_the_data_set(self):
+        """The toy set is 30 fps, 127 frames, touch 63: the two segments and two 95-frame windows."""
+        w, s = self.s["inbetween"], self.s
+        self.assertEqual(s["fps"], 30.0)
+        self.assertEqual(len(w["seq"]), 4 * s["sequences"])
+        lengths = sorted(set((w["last"] - w["first"]).tolist()))
+        self.assertEqual(lengths, [63, 94])
+        self.assertNotIn("tau", w)  # tau is drawn per step, not stored
 
     def test_shapes_and_consistency(self):
         s, m = self.s, self.fx.manifest
@@ -222,28 +235,143 @@ class Samples(unittest.TestCase):
         t_final, R_final = M.assemble_object(x, os_["t_off"], os_["r_off"])
         last = S  # the task goal samples follow the touch samples
         torch.testing.assert_close(t_final, s["goal_net"]["t_o"][last:], atol=1e-5, rtol=0)
-        # Keyframes are the windows' first and last target frames.
+        # Keyframes are the windows' targets at tau 0 and 1, at any tau in between.
         ids = torch.arange(len(s["inbetween"]["seq"]))
-        tgt = inbetween_targets(s, ids)
+        tau = IB.draw_tau(len(ids), 64, torch.Generator().manual_seed(1))
+        tgt = inbetween_targets(s, ids, tau)
         w = s["inbetween"]
         torch.testing.assert_close(tgt["t"][:, 0], w["t_1"], atol=1e-5, rtol=0)
         torch.testing.assert_close(tgt["t"][:, -1], w["t_T"], atol=1e-5, rtol=0)
         torch.testing.assert_close(M.matrix_to_rot6d(tgt["R"][:, 0]).reshape(len(ids), -1), w["theta_1"],
                                    atol=1e-5, rtol=0)
+        torch.testing.assert_close(M.matrix_to_rot6d(tgt["R"][:, -1]).reshape(len(ids), -1), w["theta_T"],
+                                   atol=1e-5, rtol=0)
         # Segment frame: the first pelvis at the origin of the ground plane.
         pelvis = tgt["t"][:, 0] + s["pelvis"][w["seq"]]
         torch.testing.assert_close(pelvis[:, [0, 2]], torch.zeros(len(ids), 2), atol=1e-5, rtol=0)
-        # Target markers = LBS of the target frames (rigid transform of the world markers).
+        # Target markers = LBS of the target frames (rigid transform of the world markers), at
+        # whole frames (tau k / (last - first)).
         B = 3
+        L = (w["last"][:B] - w["first"][:B]).float()[:, None]
+        whole = (torch.round(torch.linspace(0, 1, 64)[None] * L) / L).float()
+        tgt = inbetween_targets(s, torch.arange(B), whole)
         markers = BD.marker_positions(self.fx.body, s["betas"][w["seq"][:B]].repeat_interleave(64, 0),
-                                      tgt["R"][:B].reshape(-1, 55, 3, 3), tgt["t"][:B].reshape(-1, 3))
-        torch.testing.assert_close(markers.reshape(B, 64, -1, 3), tgt["markers"][:B], atol=1e-4, rtol=0)
+                                      tgt["R"].reshape(-1, 55, 3, 3), tgt["t"].reshape(-1, 3))
+        torch.testing.assert_close(markers.reshape(B, 64, -1, 3), tgt["markers"], atol=1e-4, rtol=0)
+
+    def test_targets_interpolate(self):
+        """At tau k / (last - first) the targets are frame first + k of the tables (in the segment
+        frame); half-way between two frames they are the mean of the two (lerp), between them."""
+        s, w = self.s, self.s["inbetween"]
+        ids = torch.tensor([0, 1, len(w["seq"]) - 1])
+        L = (w["last"][ids] - w["first"][ids])[:, None]
+        k = torch.stack([torch.arange(0, 60, 3)] * len(ids)).clamp(max=L - 1)
+        at = lambda frac: inbetween_targets(s, ids, ((k + frac) / L.double()).float())
+        whole, next_, half = at(0.0), at(1.0), at(0.5)
+        frames = w["first"][ids][:, None] + k
+        seg = FR.Frame.unpack(w["frame"][ids])
+        direct_t = FR.transl_to_frame(seg.expand(k.shape[1]), s["frames"]["trans"][frames],
+                                      s["pelvis"][w["seq"][ids]][:, None, :])
+        torch.testing.assert_close(whole["t"], direct_t, atol=1e-6, rtol=0)
+        torch.testing.assert_close(whole["contacts"], s["frames"]["contacts"][frames])
+        R = SM.frame_rotations(s)[frames]
+        torch.testing.assert_close(whole["R"][:, :, 1:], R[:, :, 1:])
+        for key in ("R", "t", "markers", "contacts"):
+            torch.testing.assert_close(half[key], 0.5 * (whole[key] + next_[key]), atol=1e-5, rtol=0)
+            lo, hi = torch.minimum(whole[key], next_[key]), torch.maximum(whole[key], next_[key])
+            self.assertTrue(bool(torch.all((half[key] >= lo - 1e-6) & (half[key] <= hi + 1e-6))), key)
+        # i0, i1, w: float32 tau k / n lands on frame k exactly; tau 1 on the last frame.
+        i0, i1, frac = SM.frame_positions(s, ids, torch.cat([(k / L.double()).float(), torch.ones(3, 1)], 1))
+        torch.testing.assert_close(i0[:, :-1], frames)
+        self.assertTrue(bool(torch.all(frac == 0)))
+        torch.testing.assert_close(i0[:, -1], w["last"][ids])
+        torch.testing.assert_close(i1[:, -1], w["last"][ids])
+
+    def test_other_frame_rates(self):
+        """A 60 fps set whose sequences are shorter than a 190-frame window: the two segments per
+        sequence, the keyframes at their ends."""
+        fx = self.fx
+        path = os.path.join(fx.tmp.name, "data60.npz")
+        d = toy_data.make_toy_sequences(fx.body_path, fx.manifest.tasks, sequences=3, objects=1, seed=4)
+        d["fps"] = np.asarray(60.0)
+        np.savez(path, **d)
+        s = build_samples(path, fx.body_path, fx.body, fx.tm.bps.basis, cache=False, log=lambda text: None)
+        w = s["inbetween"]
+        self.assertEqual(len(w["seq"]), 6)
+        self.assertEqual(sorted(set((w["last"] - w["first"]).tolist())), [63])
+        tgt = inbetween_targets(s, torch.arange(6), IB.held_out_tau(6))
+        torch.testing.assert_close(tgt["t"][:, -1], w["t_T"], atol=1e-5, rtol=0)
 
     def test_cache(self):
         again = build_samples(self.fx.data_path, self.fx.body_path, self.fx.body, self.fx.tm.bps.basis,
                               log=lambda text: None)
         self.assertEqual(again["key"], self.s["key"])
         torch.testing.assert_close(again["goal_net"]["bps"], self.s["goal_net"]["bps"])
+        torch.testing.assert_close(again["inbetween"]["last"], self.s["inbetween"]["last"])
+        self.assertEqual(again["frames"]["markers"].dtype, torch.float32)
+
+
+@unittest.skipUnless(_paths.HAVE_TORCH, "python3-torch not installed")
+class TauDraws(unittest.TestCase):
+    GRID = torch.arange(64, dtype=torch.float64) / 63
+
+    def off_grid(self, tau):
+        """Share of the interior tau more than 1e-4 from every i/63."""
+        d = (tau[:, 1:-1, None].double() - self.GRID).abs().min(-1).values
+        return float((d > 1e-4).double().mean())
+
+    def check(self, tau, rows, T=64):
+        self.assertEqual(tau.shape, (rows, T))
+        self.assertEqual(tau.dtype, torch.float32)
+        self.assertTrue(bool(torch.all(tau[:, 0] == 0)) and bool(torch.all(tau[:, -1] == 1)))
+        self.assertTrue(bool(torch.all(tau.diff(dim=1) >= 0)))
+        self.assertTrue(bool(torch.all((tau >= 0) & (tau <= 1))))
+
+    def test_draws(self):
+        g = torch.Generator().manual_seed(0)
+        tau = IB.draw_tau(400, 64, g)
+        self.check(tau, 400)
+        self.assertGreater(self.off_grid(tau), 0.9)
+        self.assertGreater(len(torch.unique(tau)), 10000)  # not one grid
+        # Every kind alone, and at another T.
+        for kind in IB.TAU_MIX:
+            part = IB.draw_tau(50, 64, g, {kind: 1.0})
+            self.check(part, 50)
+            self.assertGreater(self.off_grid(part), 0.5, kind)
+        self.check(IB.draw_tau(5, 7, g), 5, 7)
+        # Reproducible from the seed, fresh from one step to the next.
+        a = IB.draw_tau(8, 64, torch.Generator().manual_seed(3))
+        b = IB.draw_tau(8, 64, torch.Generator().manual_seed(3))
+        torch.testing.assert_close(a, b, atol=0, rtol=0)
+        self.assertFalse(torch.equal(IB.draw_tau(8, 64, g), IB.draw_tau(8, 64, g)))
+
+    def test_held_out(self):
+        tau = IB.held_out_tau(100)
+        self.check(tau, 100)
+        self.assertGreater(self.off_grid(tau), 0.95)
+        torch.testing.assert_close(tau, IB.held_out_tau(100), atol=0, rtol=0)
+        torch.testing.assert_close(tau[:40], IB.held_out_tau(40), atol=0, rtol=0)  # row k: window k
+
+    def test_schedules(self):
+        """The engine's schedules (runtime/tau_schedule.cpp)."""
+        np.testing.assert_allclose(IB.tau_dense_start(5, 2.0), np.array([0, 1, 3, 7, 15]) / 15.0)
+        np.testing.assert_allclose(IB.tau_dense_end(5, 2.0), 1 - np.array([15, 7, 3, 1, 0]) / 15.0)
+        np.testing.assert_allclose(IB.tau_speed_curve(np.array([0, 0.5, 1.0]), np.array([2.0, 2, 2]), 11),
+                                   np.linspace(0, 1, 11), atol=1e-12)
+        # Speed 1 up to tau 1/2 and 3 after: 3/4 of the time for the first half.
+        np.testing.assert_allclose(IB.tau_speed_curve(np.array([0, 0.5, 0.5 + 1e-9, 1.0]),
+                                                      np.array([1.0, 1, 3, 3]), 5), [0, 1 / 6, 1 / 3, 0.5, 1],
+                                   atol=1e-6)
+        # A linear speed ramp against numeric integration.
+        knots, speeds = np.array([0, 0.3, 0.7, 1.0]), np.array([0.5, 2.0, 1.0, 3.0])
+        u = np.linspace(0, 1, 200001)
+        inv = 1 / np.interp(u, knots, speeds)
+        time = np.concatenate([[0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(u))])
+        np.testing.assert_allclose(IB.tau_speed_curve(knots, speeds, 50), np.interp(np.linspace(0, 1, 50), time / time[-1], u),
+                                   atol=1e-8)
+        g = np.random.default_rng(0)
+        self.assertEqual(list(IB.fit_length(np.linspace(0, 1, 200), 64, g)[[0, -1]]), [0.0, 1.0])
+        self.assertEqual(len(IB.fit_length(np.linspace(0, 1, 10), 64, g)), 64)
 
 
 @unittest.skipUnless(_paths.HAVE_TORCH, "python3-torch not installed")
@@ -278,11 +406,39 @@ class Objectives(unittest.TestCase):
         self.check_decreases(GoalNetObjective(tm, self.fx.samples, self.fx.body))
 
     def test_inbetween(self):
+        """Fresh tau every step, the held-out loss on the fixed off-grid tau: it still falls."""
         tm = TrainingModel(self.fx.manifest, seed=1)
         obj = InbetweenObjective(tm, self.fx.samples, self.fx.body)
         obj.set_norm(torch.arange(len(obj.data["seq"])))
-        self.assertIn("contact", obj.loss(torch.arange(2), 1.0)[1])  # tiny has the contact head
+        parts = obj.loss(torch.arange(2), 1.0)[1]
+        self.assertIn("contact", parts)  # tiny has the contact head
+        self.assertIn("floor", parts)
+        self.assertNotIn("accel", parts)  # weight 0: not computed
         self.check_decreases(obj, steps=15)
+
+    def test_inbetween_floor_and_accel(self):
+        tm = TrainingModel(self.fx.manifest, seed=1)
+        obj = InbetweenObjective(tm, self.fx.samples, self.fx.body, {"accel": 0.01}, seed=5)
+        obj.set_norm(torch.arange(len(obj.data["seq"])))
+        ids = torch.arange(4)
+        loss, parts = obj.loss(ids, 1.0)
+        self.assertTrue(np.isfinite(parts["accel"]) and parts["accel"] > 0)
+        loss.backward()
+        grads = [p.grad for p in obj.trainable.parameters() if p.grad is not None]
+        self.assertTrue(grads and all(bool(torch.all(torch.isfinite(g))) for g in grads))
+        # Held out: the same figures twice (fixed tau and stencils).
+        with torch.no_grad():
+            a, b = obj.loss(ids, 1.0, stochastic=False)[1], obj.loss(ids, 1.0, stochastic=False)[1]
+        self.assertEqual(a, b)
+        # The floor term: the feet lowered 10 cm below the ground cost about 10 cm each.
+        with torch.no_grad():
+            tm.inbetween.inr.out.bias_shared[6 * 55 + 1] -= 10.0
+            low = obj.loss(ids, 1.0, stochastic=False)[1]
+        self.assertGreater(low["floor"], 1.0)
+        # The smoothness figures: the ground truth's acceleration is the data's.
+        smooth = obj.smoothness(ids, fps=30.0)
+        self.assertEqual(smooth["windows"], 4)
+        self.assertTrue(0 < smooth["accel_gt"] < 50 and smooth["pelvis_step_max_gt"] < 0.2, smooth)
 
 
 @unittest.skipUnless(_paths.HAVE_TORCH, "python3-torch not installed")
@@ -305,6 +461,8 @@ class TrainAndExport(unittest.TestCase):
             summary = json.load(f)
         self.assertEqual(sorted(summary["networks"]), ["goal_net", "inbetween", "object_sampler"])
         self.assertEqual(summary["networks"]["inbetween"]["steps"], 3)
+        self.assertIn("accel_gt", summary["networks"]["inbetween"]["exported_smoothness"])
+        self.assertEqual(summary["tau_mix"], dict(IB.TAU_MIX))
         from toho_ref.safetensors_io import read_safetensors
         _, _, raw = read_safetensors(out)
         self.assertEqual({v[0] for v in raw.values()}, {"F16"})
@@ -315,6 +473,14 @@ class TrainAndExport(unittest.TestCase):
         self.assertEqual(parse_split("inbetween=2,object=1,goal=1")["inbetween"], 0.5)
         with self.assertRaises(ValueError):
             parse_split("1,1")
+
+    def test_tau_mix(self):
+        from toho_train.train import parse_tau_mix
+        self.assertIsNone(parse_tau_mix(""))
+        self.assertEqual(parse_tau_mix("uniform=1, native=0.5"), {"uniform": 1.0, "native": 0.5})
+        for bad in ("grids=1", "uniform", "uniform=-1", "uniform=0"):
+            with self.assertRaises(ValueError, msg=bad):
+                parse_tau_mix(bad)
 
 
 if __name__ == "__main__":

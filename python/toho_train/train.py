@@ -4,7 +4,7 @@
 
   /usr/bin/python3 python/toho_train/train.py --data train.npz --body body.npz --preset demo \
       --out model.safetensors [--minutes 50] [--split 0.1,0.25,0.65] [--seed 0] [--dtype F16]
-      [--provenance TEXT]
+      [--provenance TEXT] [--tau-mix uniform=0.25,grid=0.3,...] [--smoothness-fps 30]
 
 --minutes is the training wall clock of all three networks together (the sample preprocessing,
 cached next to the data set, and the export come on top); --split gives each network its share,
@@ -29,6 +29,7 @@ BATCH = {"object_sampler": 64, "goal_net": 64, "inbetween": 32}
 LR = {"object_sampler": 1e-3, "goal_net": 1e-3, "inbetween": 5e-4}
 BPS_SEED = 0  # the BPS basis is fixed (not --seed): one cached sample set serves every seed
 HELD_OUT = 0.1
+SMOOTHNESS_WINDOWS = 256  # held-out windows of the exported inbetweener's smoothness figures
 
 
 def parse_split(text: str):
@@ -62,6 +63,24 @@ def parse_weights(text: str):
             raise ValueError(f"--weights: '{item}' is not NET.TERM=VALUE (NET: object, goal, inbetween)")
         out.setdefault(ALIASES[net], {})[term] = float(value)
     return out
+
+
+def parse_tau_mix(text: str):
+    """'uniform=1,grid=2' -> {kind: share} (the inbetweener's tau draws; '' keeps TAU_MIX)."""
+    from toho_train.inbetweener import TAU_MIX
+    out = {}
+    for item in filter(None, (p.strip() for p in text.split(","))):
+        kind, _, value = item.partition("=")
+        kind = kind.strip()
+        if kind not in TAU_MIX or not value.strip():
+            raise ValueError(f"--tau-mix: '{item}' is not KIND=SHARE (KIND: {', '.join(TAU_MIX)})")
+        share = float(value)
+        if not (share >= 0 and math.isfinite(share)):
+            raise ValueError(f"--tau-mix: the share of '{kind}' must be >= 0, got {value}")
+        out[kind] = share
+    if out and sum(out.values()) <= 0:
+        raise ValueError("--tau-mix: the shares are all 0")
+    return out or None
 
 
 def split_sequences(count: int, seed: int, held_out: float = HELD_OUT):
@@ -122,7 +141,8 @@ def train(args) -> dict:
     objectives = {
         "object_sampler": ObjectSamplerObjective(tm, samples, weights.get("object_sampler")),
         "goal_net": GoalNetObjective(tm, samples, body, weights.get("goal_net")),
-        "inbetween": InbetweenObjective(tm, samples, body, weights.get("inbetween")),
+        "inbetween": InbetweenObjective(tm, samples, body, weights.get("inbetween"),
+                                        seed=args.seed + NETWORKS.index("inbetween"), tau_mix=parse_tau_mix(args.tau_mix)),
     }
     for name, obj in objectives.items():
         unknown = set(weights.get(name, {})) - set(obj.default_weights)
@@ -133,7 +153,8 @@ def train(args) -> dict:
                "train_sequences": len(train_seq), "held_out_sequences": len(held_seq), "preset": args.preset,
                "minutes": args.minutes, "seed": args.seed, "threads": args.threads, "split": shares,
                "preprocessing_seconds": prep_seconds,
-               "weights": {name: obj.weights for name, obj in objectives.items()}, "networks": {}}
+               "weights": {name: obj.weights for name, obj in objectives.items()},
+               "tau_mix": objectives["inbetween"].tau_mix, "networks": {}}
     for i, name in enumerate(NETWORKS):
         obj = objectives[name]
         train_ids, held_ids = obj.sample_ids(train_seq), obj.sample_ids(held_seq)
@@ -167,6 +188,14 @@ def train(args) -> dict:
         summary["networks"][name]["exported_held_out"] = evaluate(obj, held, net=nets[name])
         log(f"{name} exported ({args.dtype}) held-out: "
             + " ".join(f"{k} {v:.4g}" for k, v in summary["networks"][name]["exported_held_out"].items()))
+        if name == "inbetween" and args.smoothness_fps > 0 and len(held):
+            some = held[torch.randperm(len(held), generator=torch.Generator().manual_seed(0))[:SMOOTHNESS_WINDOWS]]
+            smooth = obj.smoothness(some, fps=args.smoothness_fps, net=nets[name])
+            summary["networks"][name]["exported_smoothness"] = smooth
+            log(f"{name} exported at {args.smoothness_fps:g} fps ({smooth['windows']} held-out windows): marker "
+                f"acceleration {smooth['accel']:.3g} m/s^2 (ground truth {smooth['accel_gt']:.3g}), largest pelvis "
+                f"step {100 * smooth['pelvis_step_max']:.2f} cm ({100 * smooth['pelvis_step_max_gt']:.2f}), "
+                f"marker error {100 * smooth['marker_error']:.2f} cm")
     with open(args.out + ".train.json", "w") as f:
         json.dump(summary, f, indent=1)
     log(f"wrote {args.out} and {args.out}.train.json")
@@ -188,6 +217,12 @@ def main(argv=None) -> int:
     p.add_argument("--dtype", default="F16", choices=["F32", "F16", "BF16"])
     p.add_argument("--provenance", default="", help="text appended to the manifest's provenance")
     p.add_argument("--weights", default="", help="loss weight overrides, e.g. goal.kl=0.05,inbetween.markers=10")
+    p.add_argument("--tau-mix", default="",
+                   help="the inbetweener's tau draws, shares of uniform, grid, dense_start, dense_end, curve, "
+                        "native (e.g. uniform=1,grid=1; default: docs/TRAINING.md 'Continuous τ')")
+    p.add_argument("--smoothness-fps", type=float, default=30.0,
+                   help="frame rate of the exported inbetweener's smoothness check on held-out windows "
+                        "(default 30; 0: skip)")
     p.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (default 1: the ops are small, a second thread gains little and "
                         "costs 10-100x when the cores are shared)")
@@ -207,6 +242,10 @@ def main(argv=None) -> int:
     except ImportError:
         print("SKIPPED: python3-torch is not installed", file=sys.stderr)
         return 77
+    try:
+        parse_tau_mix(args.tau_mix)
+    except ValueError as e:
+        p.error(str(e))
     train(args)
     return 0
 
