@@ -117,9 +117,14 @@ def train(args) -> dict:
     shares = parse_split(args.split)
     with np.load(args.data, allow_pickle=False) as d:
         tasks = [str(t) for t in d["tasks"]]
+        envelope = json.loads(str(d["envelope"])) if "envelope" in d.files else None
     manifest = preset(args.preset)
+    if envelope is not None:  # what the data covers: the engine warns about requests outside it
+        manifest = manifest.replace(envelope=envelope)
     if args.contact_head:
         manifest = manifest.replace(inbetween={"contact_head": True})
+    if args.time_frequencies:
+        manifest = manifest.replace(inbetween={"time_frequencies": args.time_frequencies})
     if tasks != manifest.tasks:
         log(f"tasks of the data set {tasks} replace the preset's {manifest.tasks}")
         manifest = manifest.replace(tasks=tasks, goal_tasks=["touch"] + tasks)
@@ -209,6 +214,8 @@ def main(argv=None) -> int:
     p.add_argument("--preset", default="demo", help="manifest preset: paper, demo or tiny")
     p.add_argument("--contact-head", action="store_true",
                    help="add the INR's 8 foot-contact logits (MODEL-SPEC section 5), trained with BCE")
+    p.add_argument("--time-frequencies", type=int, default=None,
+                   help="K of the INR's time embedding (default: the preset's; docs/TRAINING.md \"Continuous τ\")")
     p.add_argument("--out", required=True, help="toho-weights file to write")
     p.add_argument("--minutes", type=float, default=50.0, help="training wall clock, all networks (default 50)")
     p.add_argument("--split", default=DEFAULT_SPLIT,

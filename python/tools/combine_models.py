@@ -9,9 +9,9 @@ that trained it:
   /usr/bin/python3 python/tools/combine_models.py --out model.safetensors \\
       object_sampler,goal_net=a.safetensors inbetween=b.safetensors
 
-Every file must have the same manifest apart from its provenance (the same preset, tasks, sizes
-and envelope) and the same `bps.basis`; the combined manifest keeps the first file's, with the
-provenances joined. Tensors are copied byte for byte (no dtype conversion).
+Every file must agree on what the networks share (format, tasks, body, BPS and its `bps.basis`,
+envelope); each network's own manifest section (its sizes) comes from the file that trained it,
+and the provenances are joined. Tensors are copied byte for byte (no dtype conversion).
 """
 import argparse
 import json
@@ -53,11 +53,11 @@ def combine(sources, out_path):
     first_path = sources[0][1]
     manifest, metadata, raw = files[first_path]
 
-    def without_provenance(m):
-        return {k: v for k, v in m.items() if k != "provenance"}
+    def shared(m):
+        return {k: v for k, v in m.items() if k != "provenance" and k not in NETWORKS}
     for path, (m, _, r) in files.items():
-        if without_provenance(m) != without_provenance(manifest):
-            raise ValueError(f"{path}: its manifest differs from {first_path}'s (beyond the provenance)")
+        if shared(m) != shared(manifest):
+            raise ValueError(f"{path}: its manifest differs from {first_path}'s in what the networks share")
         if r.get("bps.basis") != raw.get("bps.basis"):
             raise ValueError(f"{path}: its bps.basis differs from {first_path}'s")
     tensors = {}
@@ -68,6 +68,8 @@ def combine(sources, out_path):
         if not any(n.startswith(net + ".") for n in files[path][2]):
             raise ValueError(f"{path} has no {net} tensors")
     combined = dict(manifest)
+    for net, path in owner.items():
+        combined[net] = files[path][0][net]
     combined["provenance"] = "; ".join(
         f"{','.join(nets)} from: {files[path][0]['provenance']}" for nets, path in sources)
     out_metadata = dict(metadata)
