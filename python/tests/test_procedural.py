@@ -118,6 +118,9 @@ class ProceduralDataSet(unittest.TestCase):
         self.assertEqual(env["object_height"], [0.0, 1.7])
         self.assertLessEqual(env["object_size"][0], 0.03)
         self.assertGreaterEqual(env["object_size"][1], 0.4)
+        for points in self.data["object_points"]:  # every object of the data set is inside
+            size = dataset.object_size(points)
+            self.assertTrue(env["object_size"][0] <= size <= env["object_size"][1], size)
 
     def test_hard_scenes_are_reached(self):
         """The floor, a 1.6 m shelf, behind the person, a crate: the palm(s) on the surface at

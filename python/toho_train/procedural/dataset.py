@@ -68,7 +68,9 @@ def envelope(table: List[np.ndarray]) -> Dict[str, List[float]]:
     sizes = [object_size(p) for p in table]
     heights = [h for _, _, r in SUPPORTS for h in r]
     return {"object_distance": list(DISTANCE), "object_azimuth": [-180.0, 180.0],
-            "object_height": [min(heights), max(heights)], "object_size": [round(min(sizes), 3), round(max(sizes), 3)],
+            "object_height": [min(heights), max(heights)],
+            # rounded outward, so the smallest and the largest object are inside
+            "object_size": [math.floor(1000 * min(sizes)) / 1000, math.ceil(1000 * max(sizes)) / 1000],
             "betas": [-BETA_RANGE, BETA_RANGE]}
 
 
