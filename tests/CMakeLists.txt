@@ -267,22 +267,32 @@ set_tests_properties(python.unit PROPERTIES ENVIRONMENT "TOHO_BINARY=$<TARGET_FI
 
 # The motion quality gate (docs/TRAINING.md, "Quality gate"). quality.metrics: its metrics and
 # thresholds on synthetic motion (a smooth curve passes, the same with a 64-cycle wiggle fails);
-# always runs. quality.default_model_gate: python/tools/evaluate.py --gate on TOHO_QUALITY_GATE_MODEL
-# (empty: TOHO_DEFAULT_MODEL, the embedded one) through `toho generate --backend cpu`, about a
-# minute on 2 cores. The current default model, trained only at tau = i/63, fails it
-# (docs/quality/gate-old-default.txt), so the test reports SKIPPED (77) unless TOHO_QUALITY_GATE
-# is ON or the environment sets TOHO_QUALITY_GATE=1 (`TOHO_QUALITY_GATE=1 ctest -R quality`).
-option(TOHO_QUALITY_GATE "Enforce the motion quality gate (quality.default_model_gate) in ctest" OFF)
-set(TOHO_QUALITY_GATE_MODEL "" CACHE FILEPATH "Model for quality.default_model_gate (empty: TOHO_DEFAULT_MODEL)")
+# always runs. The two others run python/tools/evaluate.py --gate on TOHO_QUALITY_GATE_MODEL
+# (empty: TOHO_DEFAULT_MODEL, the embedded one) through `toho generate --backend cpu`, about 20 s
+# on 2 cores each:
+# - quality.default_model_gate_enforced: the rows the default model passes (smoothness at 15-120
+#   fps and random tau, the default request's path, no airborne frames, no penetration, the object
+#   still before the touch, the shelf/crate/floor grasps, the far request's warning): always
+#   enforced, so the jitter the first model had (docs/quality/gate-old-default.txt) fails the suite;
+# - quality.default_model_gate: every row, as the issue defines the gate. The default model still
+#   fails its contact and feet rows (docs/quality/gate-default.txt), so it reports SKIPPED (77)
+#   unless TOHO_QUALITY_GATE is ON or the environment sets TOHO_QUALITY_GATE=1.
+option(TOHO_QUALITY_GATE "Enforce every row of the motion quality gate (quality.default_model_gate) in ctest" OFF)
+set(TOHO_QUALITY_GATE_MODEL "" CACHE FILEPATH "Model for the quality gate tests (empty: TOHO_DEFAULT_MODEL)")
 if(TOHO_QUALITY_GATE_MODEL)
   set(quality_gate_model "${TOHO_QUALITY_GATE_MODEL}")
 else()
   set(quality_gate_model "${TOHO_DEFAULT_MODEL}")
 endif()
+set(quality_gated_rows "A.*.accel_ratio,A.*.native_excess_cm,A.default.*.path_error,A.all_outputs_written,B.penetration_mean_cm,B.object_still_mm,B.airborne_frames,C.*.object_still_mm,C.*.airborne_frames,C.far.*,C.shelf.*,C.crate_table.*,C.floor.palm_touch_cm")
 add_test(NAME quality.metrics COMMAND /usr/bin/python3 -m unittest tests.test_quality
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python)
+add_test(NAME quality.default_model_gate_enforced
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/quality/gate_test.sh ${cli} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/quality_gate_enforced ${quality_gate_model} ON ${quality_gated_rows})
 add_test(NAME quality.default_model_gate
   COMMAND ${PROJECT_SOURCE_DIR}/tests/quality/gate_test.sh ${cli} ${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/quality_gate ${quality_gate_model} ${TOHO_QUALITY_GATE})
-set_tests_properties(quality.default_model_gate PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS quality)
+set_tests_properties(quality.default_model_gate quality.default_model_gate_enforced PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS quality)
 set_tests_properties(quality.metrics PROPERTIES LABELS quality)

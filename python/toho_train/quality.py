@@ -11,6 +11,8 @@ the acceleration, native-grid and path rows long before a viewer would call it b
 """
 from __future__ import annotations
 
+import fnmatch
+
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Sequence
 
@@ -408,6 +410,14 @@ class Gate:
         row = Row(name, None, t.value, t.op, t.unit, "skip", why)
         self.rows.append(row)
         return row
+
+    def only(self, patterns: Sequence[str]) -> None:
+        """Gates only the rows whose names match one of the shell `patterns` (fnmatch); the others
+        become notes (reported with their value and threshold, not counted)."""
+        for r in self.rows:
+            if r.status in ("pass", "FAIL") and not any(fnmatch.fnmatchcase(r.name, p) for p in patterns):
+                r.note = f"not gated here ({r.status}): {r.note}" if r.note else f"not gated here ({r.status})"
+                r.status = "note"
 
     @property
     def failed(self) -> List[Row]:

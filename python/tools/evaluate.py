@@ -420,8 +420,7 @@ GATE_DEFINITIONS = {
     "airborne": "manipulation frames in which all 4 markers of each foot are above 3 cm, every run",
     "scenarios": "C: named requests at 30 fps: the mug behind the person (0, 0.92, -1.5), on the floor and on a "
                  "1.5 m shelf (its lowest point at 0 / 1.5 m, 1.6 m ahead, 0.15 m right), the 40 cm crate on a "
-                 "0.87 m table, and the mug 10 m away (its files must be written; an 'envelope' warning is checked "
-                 "when the engine gives one)",
+                 "0.87 m table, and the mug 10 m away (its files must be written, with a warning naming the model's envelope)",
 }
 
 
@@ -888,10 +887,8 @@ def gate_main(args):
             if sname == "far":
                 gate.flag("C.far.files_written", e is not None, note=what + ("; " + "; ".join(warn) if warn else ""))
                 env = [w for w in warn if "envelope" in w.lower()]
-                if env:
-                    gate.flag("C.far.envelope_warning", True, note=env[0])
-                else:
-                    gate.note("C.far.envelope_warning", "no warning mentioning 'envelope' yet (not gated)")
+                gate.flag("C.far.envelope_warning", bool(env),
+                          note=env[0] if env else "no warning names the model's envelope (a model without one has none)")
                 if e is None:
                     continue
             if e is None:
@@ -910,6 +907,8 @@ def gate_main(args):
             gate.add(f"C.{sname}.lowest_foot_cm", lo, "lowest_foot_cm")
             gate.add(f"C.{sname}.airborne_frames", air, "airborne_frames")
             gate.add(f"C.{sname}.object_still_mm", still, "object_still_mm")
+        if args.gated_rows:  # the other rows are reported, not gated
+            gate.only([p.strip() for p in args.gated_rows.split(",") if p.strip()])
         report["notes"] += gt.notes
         report["requests"] = {n: (lines[i] if i else "{} (the default request)") for i, n in enumerate(names)}
         report["details"] = details
@@ -993,6 +992,9 @@ def main(argv=None):
     ap.add_argument("--gate", action="store_true",
                     help="run the motion quality gate instead (docs/TRAINING.md, 'Quality gate'); exit 1 when a row fails")
     ap.add_argument("--gate-requests", type=int, default=6, help="--gate: held-out requests (default 6)")
+    ap.add_argument("--gated-rows", default="",
+                    help="--gate: gate only the rows whose names match one of these comma-separated shell patterns "
+                         "(e.g. 'A.*.accel_ratio,C.far.*'); the others are reported as notes (default: every row)")
     ap.add_argument("--quiet", action="store_true", help="--gate: no progress lines")
     args = ap.parse_args(argv)
     if args.gate:
