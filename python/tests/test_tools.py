@@ -127,6 +127,50 @@ class SetEnvelope(unittest.TestCase):
                 self.assertFalse(os.path.exists(out))
 
 
+@unittest.skipUnless(_paths.HAVE_NUMPY, "python3-numpy not installed")
+class CombineModels(unittest.TestCase):
+    def variant(self, path, provenance, tasks=None):
+        """MODEL with zeroed inbetween tensors, another provenance (and tasks)."""
+        import json
+        _, meta, raw = read_safetensors(MODEL)
+        manifest = json.loads(meta["toho"])
+        manifest["provenance"] = provenance
+        if tasks:
+            manifest["tasks"] = tasks
+        raw = {k: (v if not k.startswith("inbetween.") else (v[0], v[1], bytes(len(v[2])))) for k, v in raw.items()}
+        write_safetensors(path, raw, dict(meta, toho=json.dumps(manifest)))
+        return raw
+
+    def test_takes_each_network_from_its_file(self):
+        import json
+        with tempfile.TemporaryDirectory() as d:
+            b, out = os.path.join(d, "b.safetensors"), os.path.join(d, "out.safetensors")
+            b_raw = self.variant(b, "the inbetweener run")
+            p = tool("combine_models.py", "--out", out, f"object_sampler,goal_net={MODEL}", f"inbetween={b}")
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            _, meta, raw = read_safetensors(out)
+            _, _, a_raw = read_safetensors(MODEL)
+            for name, value in raw.items():
+                self.assertEqual(value, (b_raw if name.startswith("inbetween.") else a_raw)[name], name)
+            self.assertEqual(set(raw), set(a_raw))
+            self.assertIn("inbetween from: the inbetweener run", json.loads(meta["toho"])["provenance"])
+
+    def test_refuses_files_that_disagree_or_leave_a_network_out(self):
+        with tempfile.TemporaryDirectory() as d:
+            b, out = os.path.join(d, "b.safetensors"), os.path.join(d, "out.safetensors")
+            self.variant(b, "other tasks", tasks=["lift", "drink"])
+            p = tool("combine_models.py", "--out", out, f"object_sampler,goal_net={MODEL}", f"inbetween={b}")
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("differs from", p.stderr)
+            p = tool("combine_models.py", "--out", out, f"object_sampler={MODEL}", f"inbetween={MODEL}")
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("no file gives goal_net", p.stderr)
+            p = tool("combine_models.py", "--out", out, f"decoder={MODEL}")
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("is not NET[,NET...]=FILE", p.stderr)
+            self.assertFalse(os.path.exists(out))
+
+
 @unittest.skipUnless(_paths.HAVE_TORCH, "python3-torch not installed")
 class CheckModel(unittest.TestCase):
     def test_tiny_fixture(self):
