@@ -336,17 +336,18 @@ def postprocess(y: torch.Tensor, theta_1: torch.Tensor, theta_T: torch.Tensor, t
     s_end = smoothstep(torch.clamp((1.0 - tau) / blend_tau, 0.0, 1.0))
     t = torch.where(start[..., None], t_1b + s_start[..., None] * (traj - t_1b),
                     torch.where(end[..., None], t_Tb + s_end[..., None] * (traj - t_Tb), traj))
-    # The slerps only on the frames where some row blends: most frames of a long schedule don't.
-    cols = torch.nonzero((start | end).any(0)).flatten()
-    if cols.numel() == 0:
+    # One slerp per blending frame, toward its own row's keyframe: every other frame (most of a
+    # long schedule, and of drawn training tau, whose blend frames are spread over the columns)
+    # keeps R_hat untouched.
+    rows, frames_b = torch.nonzero(start | end, as_tuple=True)
+    if rows.numel() == 0:
         return R_hat, t
-    Rh = R_hat[:, cols]
-    R_1 = rot6d_to_matrix(theta_1.reshape(batch, 1, joints, 6)).expand_as(Rh)
-    R_T = rot6d_to_matrix(theta_T.reshape(batch, 1, joints, 6)).expand_as(Rh)
-    st, en = start[:, cols], end[:, cols]
-    blended = torch.where(st[..., None, None, None], slerp_rotation(R_1, Rh, s_start[:, cols, None]),
-                          torch.where(en[..., None, None, None], slerp_rotation(R_T, Rh, s_end[:, cols, None]), Rh))
-    return R_hat.index_copy(1, cols, blended), t
+    at_start = start[rows, frames_b]
+    key_6d = torch.where(at_start[:, None], theta_1[rows], theta_T[rows])
+    key = rot6d_to_matrix(key_6d.reshape(-1, joints, 6))
+    s = torch.where(at_start, s_start[rows, frames_b], s_end[rows, frames_b])
+    blended = slerp_rotation(key, R_hat[rows, frames_b], s[:, None])
+    return R_hat.index_put((rows, frames_b), blended), t
 
 
 def bps_encode(points: torch.Tensor, R_o: torch.Tensor, basis: torch.Tensor) -> torch.Tensor:

@@ -166,33 +166,6 @@ def held_out_tau(count: int, T: int = WINDOW, seed: int = HELD_OUT_TAU_SEED) -> 
                      1).to(torch.float32)
 
 
-def postprocess_frames(y, theta_1, theta_T, t_1, t_T, tau, joints: int, blend_tau: float):
-    """toho_ref.modules.postprocess, the same values, with the frames inside the endpoint blends
-    done apart from the others: postprocess slerps every column where some row blends, which for a
-    batch of drawn tau is most columns (about 50 of 64 against 10 on the grid i/63), and its
-    slerps were 3x the cost of the rest. Each frame depends only on its own y, tau and its row's
-    keyframes, so the frames are flattened, split in two and put back in order."""
-    B, T = tau.shape
-    flat_tau = tau.reshape(B * T, 1)
-    blend = ((flat_tau < blend_tau) | (flat_tau > 1.0 - blend_tau))[:, 0]
-    if bool(blend.all()) or not bool(blend.any()):
-        return postprocess(y, theta_1, theta_T, t_1, t_T, tau, joints, blend_tau)
-    rows = torch.arange(B).repeat_interleave(T)
-    flat_y = y.reshape(B * T, 1, -1)
-    parts_R, parts_t, order = [], [], []
-    for mask in (blend, ~blend):
-        idx = torch.nonzero(mask).flatten()
-        r = rows[idx]
-        R, t = postprocess(flat_y[idx], theta_1[r], theta_T[r], t_1[r], t_T[r], flat_tau[idx], joints, blend_tau)
-        parts_R.append(R[:, 0])
-        parts_t.append(t[:, 0])
-        order.append(idx)
-    inverse = torch.empty(B * T, dtype=torch.long)
-    inverse[torch.cat(order)] = torch.arange(B * T)
-    R = torch.cat(parts_R)[inverse].reshape(B, T, joints, 3, 3)
-    return R, torch.cat(parts_t)[inverse].reshape(B, T, 3)
-
-
 # --- the objective ---------------------------------------------------------------------------------
 
 class InbetweenObjective:
@@ -270,7 +243,7 @@ class InbetweenObjective:
         net = net if net is not None else self.tm.inbetween
         th1, thT, t1, tT = d["theta_1"][ids], d["theta_T"][ids], d["t_1"][ids], d["t_T"][ids]
         y = net(self.x_h[ids], tau)
-        R, t = postprocess_frames(y, th1, thT, t1, tT, tau, m.joints, m.blend_tau)
+        R, t = postprocess(y, th1, thT, t1, tT, tau, m.joints, m.blend_tau)
         B, T = tau.shape
         betas = self.samples["betas"][d["seq"][ids]][:, None, :].expand(B, T, -1).reshape(B * T, -1)
         markers = vertex_positions(self.body, betas, R.reshape(B * T, JOINTS, 3, 3), t.reshape(B * T, 3),
