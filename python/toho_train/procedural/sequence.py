@@ -164,6 +164,7 @@ class SequenceBuilder:
             side = s.side
             front = max(s.front, extent_along(world_pts, O, -f) + 0.16)
         shoulders = {R_WRIST: R_SHOULDER, L_WRIST: L_SHOULDER}
+        radius = extent_along(world_pts, O, left)  # how far the fingers must wrap (grasp_curl)
         best = None
         for crouch in (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6):  # lean, then crouch: the support is in the way
             for lean in np.linspace(0.0, 1.6, 9):
@@ -176,8 +177,7 @@ class SequenceBuilder:
                     P, _ = self.skel.fk(local, transl, upto=R_SHOULDER + 1)
                     gap = max(np.linalg.norm(wrist - P[0, shoulders[w]]) - 0.97 * self.arm_reach
                               for w, (wrist, _) in hands.items())
-                    plan = dict(psi=psi, ground=ground, lean=lean, crouch=crouch, hands=hands, gap=gap,
-                                radius=extent_along(world_pts, O, left))
+                    plan = dict(psi=psi, ground=ground, lean=lean, crouch=crouch, hands=hands, gap=gap, radius=radius)
                     if gap < 0:
                         return plan
                     if best is None or gap < best["gap"]:
@@ -354,9 +354,8 @@ class SequenceBuilder:
         if self.scene.task == "offhand" and L_WRIST not in plan["hands"]:
             self.left_takes(local, transl, tau, path, R_obj, f, left)
         P, G = self.skel.fk(local, transl)
-        look_at(local, P, G, path)
+        look_at(local, P, G, path)  # neck and head only: the wrists of P, G stay as they are
         # The object goes where the right hand actually is (IK may fall a little short).
-        P, G = self.skel.fk(local, transl)
         W_rot0, W_pos0 = G_touch[0, R_WRIST], P_touch[0, R_WRIST]
         R_hold = G[:, R_WRIST] @ W_rot0.T
         obj_R = R_hold @ R0
