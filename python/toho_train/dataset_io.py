@@ -81,9 +81,9 @@ def concatenate_sequences(parts) -> Dict[str, np.ndarray]:
     return out
 
 
-def object_points(toho_binary: str, source: str, scale: float = 1.0) -> np.ndarray:
-    """The engine's 2048 object-local surface samples of a built-in object or a mesh file:
-    `toho object SOURCE --scale S --npz OUT`, key points."""
+def object_npz(toho_binary: str, source: str, scale: float = 1.0) -> Dict[str, np.ndarray]:
+    """`toho object SOURCE --scale S --npz OUT` of a built-in object or a mesh file: its keys
+    (vertices, triangles, points, radius) as arrays. ValueError names the command when it fails."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "object.npz")
         command = [toho_binary, "object", source, "--scale", f"{scale}", "--npz", out]
@@ -94,7 +94,13 @@ def object_points(toho_binary: str, source: str, scale: float = 1.0) -> np.ndarr
         if run.returncode != 0:
             raise ValueError(f"`{toho_binary} object {source}` failed: {(run.stderr or run.stdout).strip()}")
         with np.load(out, allow_pickle=False) as d:
-            points = np.asarray(d["points"], dtype=np.float32)
+            return {k: d[k] for k in d.files}
+
+
+def object_points(toho_binary: str, source: str, scale: float = 1.0) -> np.ndarray:
+    """The engine's 2048 object-local surface samples of a built-in object or a mesh file
+    (`object_npz`, key points)."""
+    points = np.asarray(object_npz(toho_binary, source, scale)["points"], dtype=np.float32)
     if points.shape != (OBJECT_POINTS, 3):
         raise ValueError(f"`toho object {source}`: points have shape {points.shape}, expected ({OBJECT_POINTS}, 3)")
     return points

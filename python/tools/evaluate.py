@@ -53,7 +53,7 @@ from toho_train import pipeline as pl  # noqa: E402
 from toho_train import quality as Q  # noqa: E402
 from toho_train.body import (Body, axis_angle_to_matrix, forward_kinematics, load_body, marker_positions,  # noqa: E402
                              vertex_positions)
-from toho_train.dataset_io import load_sequences, object_points, write_sequences  # noqa: E402
+from toho_train.dataset_io import load_sequences, object_npz, object_points, write_sequences  # noqa: E402
 from toho_train.quality import FOOT_HEIGHT_M, FOOT_STEP_M_AT_30, MARKERS_FOOT, MARKERS_HAND  # noqa: E402,F401
 from toho_train.quality import foot_skating  # noqa: E402,F401  (the metric lives in toho_train.quality)
 
@@ -428,27 +428,26 @@ def _json_line(d):
     return json.dumps(d)
 
 
-def _npz_mesh(toho, name, scale, workdir, cache):
+def _npz_mesh(toho, name, scale, cache):
+    """The built-in's mesh and surface samples (`toho object --npz`), once per (name, scale); None
+    when the engine cannot make it."""
     key = (name, round(float(scale), 4))
     if key not in cache:
-        out = os.path.join(workdir, f"mesh_{name}_{scale:.3f}.npz")
-        r = subprocess.run([toho, "object", name, "--scale", f"{scale}", "--npz", out, "--force"],
-                           capture_output=True, text=True, timeout=120)
-        if r.returncode != 0:
+        try:
+            d = object_npz(toho, name, scale)
+            cache[key] = {"vertices": d["vertices"].astype(np.float64), "triangles": d["triangles"].astype(np.int64),
+                          "points": d["points"].astype(np.float64)}
+        except ValueError:
             cache[key] = None
-        else:
-            with np.load(out, allow_pickle=False) as d:
-                cache[key] = {"vertices": d["vertices"].astype(np.float64), "triangles": d["triangles"].astype(np.int64),
-                              "points": d["points"].astype(np.float64)}
     return cache[key]
 
 
-def mesh_for_object_name(toho, object_name, workdir, cache):
+def mesh_for_object_name(toho, object_name, cache):
     """The built-in mesh behind a data set object name ('mug@1.10') or a built-in name, else None."""
     m = re.fullmatch(r"([A-Za-z_]+)(?:@([0-9.]+))?", object_name or "")
     if not m:
         return None
-    return _npz_mesh(toho, m.group(1), float(m.group(2) or 1.0), workdir, cache)
+    return _npz_mesh(toho, m.group(1), float(m.group(2) or 1.0), cache)
 
 
 def sole_vertex_ids(body: Body) -> torch.Tensor:
@@ -659,12 +658,12 @@ def model_tasks(toho, model):
 
 
 def gate_scenarios(toho, workdir, cache):
-    mug = _npz_mesh(toho, "mug", 1.0, workdir, cache)
+    mug = _npz_mesh(toho, "mug", 1.0, cache)
     low = float(mug["vertices"][:, 1].min())  # the mug's lowest point, object-local
-    crate = _npz_mesh(toho, "crate", 1.0, workdir, cache)
+    crate = _npz_mesh(toho, "crate", 1.0, cache)
     crate_obj, crate_note = "crate", "built-in crate (40 x 30 x 30 cm)"
     if crate is None:  # an older engine: the box at scale 4, as a point cloud
-        crate = _npz_mesh(toho, "box", 4.0, workdir, cache)
+        crate = _npz_mesh(toho, "box", 4.0, cache)
         crate_obj = os.path.join(workdir, "box_x4_points.ply")
         pl.write_point_cloud_ply(crate_obj, crate["points"].astype(np.float32))
         crate_note = "no built-in crate in this engine: the box at scale 4 (40 x 24 x 16 cm) as a point cloud"
@@ -763,7 +762,7 @@ def gate_main(args):
         log(f"gate: engine runs done in {sum(report['engine_seconds'].values()):.1f} s")
 
         gt = GateGroundTruth(body, args.body, toho, data, sole_ids, log)
-        mug_points = _npz_mesh(toho, "mug", 1.0, work, meshes)["points"]
+        mug_points = _npz_mesh(toho, "mug", 1.0, meshes)["points"]
         schedules = [f"{fps:g}fps" for fps in GATE_FPS] + ["random"]
         details = {n: {} for n in names}
 
@@ -796,7 +795,7 @@ def gate_main(args):
                 T_gt = RANDOM_TAU_FRAMES if sch == "random" else T
                 if i == 0:
                     req = default_request
-                    obj = mesh_for_object_name(toho, req.get("object", "mug"), work, meshes)
+                    obj = mesh_for_object_name(toho, req.get("object", "mug"), meshes)
                     pts = obj["points"] if obj is not None else mug_points
                     g = gt.default_scene(req, pts, T_gt)
                     g64 = gt.default_scene(req, pts, Q.NATIVE_FRAMES) if g else None
@@ -826,7 +825,7 @@ def gate_main(args):
                             B["skate_gt"][0] += sk; B["skate_gt"][1] += tr
                             B["gt_lowest"].append(lowest_foot(g))
                     if sch == "30fps":
-                        mesh = mesh_for_object_name(toho, held[i - 1][1]["object_name"], work, meshes)
+                        mesh = mesh_for_object_name(toho, held[i - 1][1]["object_name"], meshes)
                         if mesh is not None:
                             row["palm_touch_cm"] = 100 * palm_surface_distance(m, mesh)
                             pen = penetration_depths(m, mesh)
