@@ -95,6 +95,7 @@ add_library(toho
   weights_format/schema.cpp
   weights_format/model_file.cpp
   weights_format/init_weights.cpp
+  weights_format/model_fingerprint.cpp
   weights_format/default_model.cpp
   weights_format/npy.cpp
   weights_format/npz_reader.cpp
@@ -121,6 +122,7 @@ add_library(toho
   runtime/export/glb_writer.cpp
   runtime/export/gltf_motion.cpp
   runtime/export/amass_npz.cpp
+  runtime/export/motion_source.cpp
   runtime/export/motion_json.cpp
   runtime/export/scene_support.cpp
 )
@@ -140,7 +142,7 @@ set_source_files_properties(runtime/cpu_backend.cpp runtime/cpu_inr_ops.cpp PROP
 
 add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/weights_commands.cpp
   cli/device_json.cpp cli/body_command.cpp cli/object_command.cpp cli/generate_command.cpp
-  cli/generate_request.cpp cli/option_reader.cpp)
+  cli/generate_request.cpp cli/option_reader.cpp cli/upsample_command.cpp cli/backend_choice.cpp)
 set_target_properties(toho_cli PROPERTIES OUTPUT_NAME toho)
 target_include_directories(toho_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(toho_cli PRIVATE toho nlohmann_json::nlohmann_json)

@@ -19,6 +19,7 @@ int info_command(const std::vector<std::string>& args);
 int body_command(const std::vector<std::string>& args);
 int generate_command(const std::vector<std::string>& args);
 int object_command(const std::vector<std::string>& args);
+int upsample_command(const std::vector<std::string>& args);
 
 extern const char* const kDevicesHelp;
 extern const char* const kSelftestHelp;
@@ -27,5 +28,6 @@ extern const char* const kInfoHelp;
 extern const char* const kBodyHelp;
 extern const char* const kGenerateHelp;
 extern const char* const kObjectHelp;
+extern const char* const kUpsampleHelp;
 
 }  // namespace toho::cli

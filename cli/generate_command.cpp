@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/backend_choice.hpp"
 #include "cli/commands.hpp"
 #include "cli/generate_request.hpp"
 #include "cli/option_reader.hpp"
@@ -208,7 +209,7 @@ int generate_command(const std::vector<std::string>& args) {
   // The model when --model is not given: compiled into the library, so the main job needs no file.
   const Model model = f.model.empty() ? load_default_model() : load_model(f.model);
   const MotionModelInfo model_info{f.model.empty() ? std::string(default_model_name()) : f.model, f.model.empty(),
-                                   model.manifest.provenance};
+                                   model.manifest.provenance, model_fingerprint(model)};
   if (!f.quiet && !f.json_summary) {
     std::cerr << "toho generate: model: " << (f.model.empty() ? "the embedded default model " : "") << model_info.name
               << " (" << model.manifest.provenance << ")\n";
@@ -233,31 +234,9 @@ int generate_command(const std::vector<std::string>& args) {
     }
   }
 
-  // The backend: auto takes a GPU if there is one, else the cpu backend, and says which.
-  std::unique_ptr<Context> context;
-  std::unique_ptr<Backend> backend;
-  std::string backend_note;
-  if (f.backend != "cpu") {
-    ContextOptions options;
-    options.device_selector = f.device;
-    try {
-      context = Context::create(options);
-    } catch (const Error& e) {
-      if (f.backend == "vulkan") throw;
-      backend_note = std::string("no Vulkan device (") + e.what() + "): using the cpu backend";
-    }
-    if (context && (f.backend == "vulkan" || context->caps().is_gpu())) {
-      backend = make_vulkan_backend(*context);
-      backend_note = "backend: vulkan on " + context->caps().name;
-    } else if (context) {
-      backend_note = "backend: cpu (no GPU; the Vulkan device is " + context->caps().name + ", slower than Eigen here)";
-      context.reset();
-    }
-  }
-  if (!backend) {
-    backend = make_cpu_backend();
-    if (backend_note.empty()) backend_note = "backend: cpu";
-  }
+  ChosenBackend chosen = choose_backend(f.backend, f.device);
+  Backend* backend = chosen.backend.get();
+  const std::string& backend_note = chosen.note;
   if (!f.quiet && !f.json_summary) std::cerr << "toho generate: " << backend_note << "\n";
 
   const Generator generator(*backend, model, body);
@@ -305,7 +284,8 @@ int generate_command(const std::vector<std::string>& args) {
                                   requests[i].request.object.get(),
                                   requests[i].name,
                                   model_info,
-                                  requests[i].support};
+                                  requests[i].support,
+                                  {&requests[i].request, requests[i].understood}};
     for (const auto& ext : formats) {
       const auto path = std::filesystem::path(f.out) / (requests[i].name + "." + ext);
       if (ext == "glb") write_glb(path, input);

@@ -36,18 +36,24 @@ std::vector<float> tau_and_duration(const std::string& spec, std::optional<doubl
   return tau;
 }
 
+}  // namespace
+
+std::shared_ptr<const ObjectShape> load_object_source(const std::string& source, float scale) {
+  const auto names = builtin_object_names();
+  const bool builtin = std::find(names.begin(), names.end(), source) != names.end();
+  ObjectLoadOptions options;
+  options.scale = scale;
+  return std::make_shared<const ObjectShape>(builtin ? builtin_object(source, options) : load_object(source, options));
+}
+
+namespace {
+
 using ObjectCache = std::map<std::pair<std::string, float>, std::shared_ptr<const ObjectShape>>;
 
 // Each (source, scale) is loaded once, however many requests use it.
 std::shared_ptr<const ObjectShape> object_for(const std::string& source, float scale, ObjectCache& cache) {
   auto& slot = cache[{source, scale}];
-  if (!slot) {
-    const auto names = builtin_object_names();
-    const bool builtin = std::find(names.begin(), names.end(), source) != names.end();
-    ObjectLoadOptions options;
-    options.scale = scale;
-    slot = std::make_shared<const ObjectShape>(builtin ? builtin_object(source, options) : load_object(source, options));
-  }
+  if (!slot) slot = load_object_source(source, scale);
   return slot;
 }
 

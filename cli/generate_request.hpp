@@ -47,6 +47,9 @@ struct RequestDefaults {
   std::optional<double> approach_duration, manipulation_duration;  // seconds; default from frames and fps
 };
 
+// --object and "object": a built-in name (mug, ...) or a mesh / point-cloud file, scaled.
+std::shared_ptr<const ObjectShape> load_object_source(const std::string& source, float scale);
+
 // --object-scale and "object_scale": positive and finite once stored as a float.
 bool is_object_scale(double scale);
 // "x,y,z" and friends; throws UsageError naming the flag.

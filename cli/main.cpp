@@ -14,6 +14,7 @@ constexpr const char* kHelp =
     "\n"
     "commands:\n"
     "  generate   the main job: human-object interaction motions as .glb, .npz and .json\n"
+    "  upsample   a motion toho made, at another frame rate or τ schedule (bit-identical where it had frames)\n"
     "  devices    list the Vulkan devices and the one toho picks\n"
     "  selftest   check the linear kernel on a device against the cpu backend\n"
     "  init-weights  write a model file with seeded random weights\n"
@@ -72,6 +73,10 @@ int main(int argc, char** argv) {
     if (command == "generate") {
       if (wants_help(args)) return std::cout << kGenerateHelp, 0;
       return generate_command(args);
+    }
+    if (command == "upsample") {
+      if (wants_help(args)) return std::cout << kUpsampleHelp, 0;
+      return upsample_command(args);
     }
     if (command == "body") {
       if (wants_help(args)) return std::cout << kBodyHelp, 0;

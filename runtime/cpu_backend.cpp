@@ -16,6 +16,7 @@
 #include "runtime/object_validation.hpp"
 #include "runtime/cpu_request_ops.hpp"
 #include "runtime/request_validation.hpp"
+#include "runtime/row_stable_gemm.hpp"
 #include "runtime/host_buffer_pool.hpp"
 #include "runtime/inr_validation.hpp"
 #include "runtime/linear_validation.hpp"
@@ -25,10 +26,6 @@
 namespace toho {
 namespace runtime {
 namespace {
-
-using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using ConstMatrixView = Eigen::Map<const RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
-using MatrixView = Eigen::Map<RowMajor, Eigen::Unaligned, Eigen::OuterStride<>>;
 
 class CpuTensorStorage final : public TensorStorage {
  public:
@@ -45,7 +42,6 @@ class CpuTensorStorage final : public TensorStorage {
 // Released buffers kept for reuse, up to this many bytes (see host_buffer_pool.hpp).
 constexpr size_t kMaxCachedHostBytes = 4ull << 30;
 
-Eigen::Index idx(uint64_t value) { return static_cast<Eigen::Index>(value); }
 
 class CpuBackend final : public Backend {
  public:
@@ -85,33 +81,44 @@ class CpuBackend final : public Backend {
     // goes to a scratch matrix.
     const bool residual_is_y = residual == y;
 
-    // X[b] W[b]^T into y's item b (or scratch); returns where the product is and its row stride.
-    auto product_of_item = [&](uint32_t b, std::vector<float>& scratch) -> std::pair<float*, uint64_t> {
-      float* product = y + b * l.y_item_stride;
+    // Rows [begin, end) of X[b] W[b]^T into y's item b (or scratch), as row_stable_gemm_nt does
+    // it: a row's bits do not depend on the batch it came in. Returns where the product is and
+    // its row stride.
+    auto product_of_rows = [&](uint32_t b, uint32_t begin, uint32_t end,
+                               std::vector<float>& scratch, RowStableScratch& gemm) -> std::pair<float*, uint64_t> {
+      const uint32_t rows = end - begin;
+      float* product = y + b * l.y_item_stride + uint64_t{begin} * l.y_row_stride;
       uint64_t stride = l.y_row_stride;
       if (residual_is_y) {
-        scratch.resize(uint64_t{p.rows} * p.out_features);
+        scratch.resize(uint64_t{rows} * p.out_features);
         product = scratch.data();
         stride = p.out_features;
       }
-      ConstMatrixView xb(x + b * l.x_item_stride, p.rows, p.in_features, Eigen::OuterStride<>(idx(l.x_row_stride)));
-      ConstMatrixView wb(w + b * l.w_item_stride, p.out_features, p.in_features,
-                         Eigen::OuterStride<>(idx(l.w_row_stride)));
-      MatrixView out(product, p.rows, p.out_features, Eigen::OuterStride<>(idx(stride)));
-      out.noalias() = xb * wb.transpose();
+      row_stable_gemm_nt(x + b * l.x_item_stride + uint64_t{begin} * l.x_row_stride, l.x_row_stride, rows,
+                         p.in_features, w + b * l.w_item_stride, l.w_row_stride, p.out_features, product, stride,
+                         false, gemm);
       return {product, stride};
     };
 
     if (p.batch == 1) {
-      // One GEMM, threaded by Eigen; the epilogue is split across rows.
-      std::vector<float> scratch;
-      const auto [product, stride] = product_of_item(0, scratch);
-      const int chunks = static_cast<int>(std::min<uint32_t>(p.rows, static_cast<uint32_t>(threads_) * 4));
-#pragma omp parallel for num_threads(threads_) schedule(static)
-      for (int c = 0; c < chunks; ++c) {
-        const auto begin = static_cast<uint32_t>(uint64_t{p.rows} * static_cast<uint64_t>(c) / static_cast<uint64_t>(chunks));
-        const auto end = static_cast<uint32_t>(uint64_t{p.rows} * static_cast<uint64_t>(c + 1) / static_cast<uint64_t>(chunks));
-        epilogue(p, l, 0, begin, end, product, stride, bias, residual, y);
+      // One item: its rows split across the threads, one block each (whole register blocks).
+      const uint32_t quanta = (p.rows + kRowQuantum - 1) / kRowQuantum;
+      const int blocks = static_cast<int>(std::clamp<uint32_t>(quanta, 1, static_cast<uint32_t>(threads_)));
+#pragma omp parallel num_threads(threads_)
+      {
+        std::vector<float> scratch;
+        RowStableScratch gemm;
+#pragma omp for schedule(static)
+        for (int c = 0; c < blocks; ++c) {
+          const auto block_rows = [&](int k) {
+            return std::min<uint32_t>(p.rows, static_cast<uint32_t>(uint64_t{quanta} * static_cast<uint64_t>(k) /
+                                                                    static_cast<uint64_t>(blocks)) * kRowQuantum);
+          };
+          const uint32_t begin = block_rows(c), end = block_rows(c + 1);
+          if (begin == end) continue;
+          const auto [product, stride] = product_of_rows(0, begin, end, scratch, gemm);
+          epilogue(p, l, 0, begin, end, product, stride, bias, residual, y);
+        }
       }
       return;
     }
@@ -119,10 +126,11 @@ class CpuBackend final : public Backend {
 #pragma omp parallel num_threads(threads_)
     {
       std::vector<float> scratch;
+      RowStableScratch gemm;
 #pragma omp for schedule(static)
       for (int64_t b = 0; b < int64_t{p.batch}; ++b) {
         const auto item = static_cast<uint32_t>(b);
-        const auto [product, stride] = product_of_item(item, scratch);
+        const auto [product, stride] = product_of_rows(item, 0, p.rows, scratch, gemm);
         epilogue(p, l, item, 0, p.rows, product, stride, bias, residual, y + item * l.y_item_stride);
       }
     }
@@ -209,7 +217,7 @@ class CpuBackend final : public Backend {
     const float* bias_b = bias ? bias + b * l.bias_item_stride : nullptr;
     const float* residual_b = residual ? residual + b * l.y_item_stride : nullptr;
     for (uint32_t r = row_begin; r < row_end; ++r) {
-      const float* in = product + r * product_stride;
+      const float* in = product + uint64_t{r - row_begin} * product_stride;  // product starts at row_begin
       float* out = yb + r * l.y_row_stride;
       const float* res = residual_b ? residual_b + r * l.y_row_stride : nullptr;
       for (uint32_t c = 0; c < p.out_features; ++c) {

@@ -1,9 +1,11 @@
 #include "runtime/cpu_inr_ops.hpp"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <vector>
 
 #include "runtime/activation.hpp"
+#include "runtime/row_stable_gemm.hpp"
 #include "runtime/motion_math.hpp"
 
 namespace toho::runtime {
@@ -30,10 +32,13 @@ void cpu_fmm_synthesize(const FmmParams& p, const float* connector, const float*
       // 2 * sigmoid(m) = 2 / (1 + e^-m) as one vectorized array expression: 312M of these per
       // 1024 paper-size sequences made the scalar loop the cpu backend's slowest phase. It stays
       // finite for every m (e^-m overflowing to inf gives 0) and agrees with the kernel's
-      // branch form to rounding.
+      // branch form to rounding. It runs in `modulation`'s own aligned storage: on a strided
+      // view of the output Eigen would peel the first elements to an alignment boundary with
+      // the scalar exp, so the weights' bits would depend on where the buffer lies.
+      modulation.array() = 2.0f / (1.0f + (-modulation.array()).exp());
       View w(weight + s * uint64_t{p.out_features} * p.w_row_stride, p.out_features, p.w_row_stride,
              Eigen::OuterStride<>(p.w_row_stride));
-      w.leftCols(p.in_features).array() = shared.array() * (2.0f / (1.0f + (-modulation.array()).exp()));
+      w.leftCols(p.in_features).array() = shared.array() * modulation.array();
       w.rightCols(p.w_row_stride - p.in_features).setZero();
       for (uint32_t o = 0; o < p.out_features; ++o) bias[s * p.out_features + o] = b_shared[o] + row[p.db_offset + o];
     }
@@ -43,31 +48,47 @@ void cpu_fmm_synthesize(const FmmParams& p, const float* connector, const float*
 void cpu_inr_layer(const InrLayerParams& p, const float* x, const float* tau, const float* weight, const float* bias,
                    float* y, int threads) {
   const uint32_t g = 1 + 2 * p.time_frequencies;
+  // Tiles of at most kTileRows frames spread over the threads, each product single-threaded on
+  // whole register blocks (row_stable_gemm_nt): a τ gives the same bits however many frames
+  // come with it (toho upsample relies on it).
+  constexpr uint32_t kTileRows = 64;
+  static_assert(kTileRows % kRowQuantum == 0);
+  struct Tile {
+    size_t piece;
+    uint32_t first, rows;
+  };
+  std::vector<Tile> tiles;
+  for (size_t i = 0; i < p.pieces.size(); ++i) {
+    for (uint32_t first = 0; first < p.pieces[i].rows; first += kTileRows) {
+      tiles.push_back({i, first, std::min(kTileRows, p.pieces[i].rows - first)});
+    }
+  }
 #pragma omp parallel num_threads(threads)
   {
     RowMajor gamma;
+    RowStableScratch scratch;
 #pragma omp for schedule(dynamic)
-    for (int64_t i = 0; i < static_cast<int64_t>(p.pieces.size()); ++i) {
-      const InrPiece& piece = p.pieces[static_cast<size_t>(i)];
+    for (int64_t i = 0; i < static_cast<int64_t>(tiles.size()); ++i) {
+      const Tile& tile = tiles[static_cast<size_t>(i)];
+      const InrPiece& piece = p.pieces[tile.piece];
+      const uint64_t first_row = uint64_t{piece.first_row} + tile.first;
       const float* w = weight + uint64_t{piece.sequence} * p.out_features * p.w_row_stride;
       const float* b = bias + uint64_t{piece.sequence} * p.out_features;
-      View out(y + uint64_t{piece.first_row} * p.y_row_stride, piece.rows, p.out_features,
-               Eigen::OuterStride<>(p.y_row_stride));
-      // Y = X · Wx^T + Γ · Wγ^T: γ(τ) is a small matrix of its own, the concatenation is never built.
-      gamma.resize(piece.rows, g);
-      for (uint32_t r = 0; r < piece.rows; ++r) {
-        for (uint32_t f = 0; f < g; ++f) gamma(r, f) = time_feature(f, tau[piece.first_row + r]);
+      float* out = y + first_row * p.y_row_stride;
+      // Y = Γ · Wγ^T + X · Wx^T: γ(τ) is a small matrix of its own, the concatenation is never built.
+      gamma.resize(tile.rows, g);
+      for (uint32_t r = 0; r < tile.rows; ++r) {
+        for (uint32_t f = 0; f < g; ++f) gamma(r, f) = time_feature(f, tau[first_row + r]);
       }
-      const ConstView w_gamma(w + p.x_features, p.out_features, g, Eigen::OuterStride<>(p.w_row_stride));
-      out.noalias() = gamma * w_gamma.transpose();
+      row_stable_gemm_nt(gamma.data(), g, tile.rows, g, w + p.x_features, p.w_row_stride, p.out_features, out,
+                         p.y_row_stride, false, scratch);
       if (p.x_features > 0) {
-        const ConstView xs(x + uint64_t{piece.first_row} * p.x_row_stride, piece.rows, p.x_features,
-                           Eigen::OuterStride<>(p.x_row_stride));
-        const ConstView w_x(w, p.out_features, p.x_features, Eigen::OuterStride<>(p.w_row_stride));
-        out.noalias() += xs * w_x.transpose();
+        row_stable_gemm_nt(x + first_row * p.x_row_stride, p.x_row_stride, tile.rows, p.x_features, w, p.w_row_stride,
+                           p.out_features, out, p.y_row_stride, true, scratch);
       }
-      for (uint32_t r = 0; r < piece.rows; ++r) {
-        for (uint32_t c = 0; c < p.out_features; ++c) out(r, c) = activate(p.activation, out(r, c) + b[c]);
+      for (uint32_t r = 0; r < tile.rows; ++r) {
+        float* yr = out + uint64_t{r} * p.y_row_stride;
+        for (uint32_t c = 0; c < p.out_features; ++c) yr[c] = activate(p.activation, yr[c] + b[c]);
       }
     }
   }

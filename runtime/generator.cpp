@@ -53,6 +53,7 @@ struct Prepared {
   std::vector<float> tau_approach, tau_manipulation;  // the manipulation's starts at 0
   bool manipulation_starts_at_zero = false;  // the caller's schedule did (else 0 was added)
   std::vector<float> z_object, z_touch, z_task;
+  const MotionKeyframes* keyframes = nullptr;  // the request's own: stages 1 and 2 are skipped
   std::vector<std::string> warnings;  // the request runs; these go into its GeneratedMotion
 };
 
@@ -109,10 +110,13 @@ struct Generator::Impl {
     std::vector<InrPiece> request_pieces;
     std::vector<float> taus;
     uint32_t contact_count = 0;
-    Tensor rotations, translations, joints, object_rotations, object_translations, sampler_out, contacts;
+    Tensor rotations, translations, joints, object_rotations, object_translations, sampler_out, goal_out, contacts;
   };
   Pending record_chunk(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
                        GenerateStats* profile) const;
+  Tensor record_object_sampler(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests) const;
+  Tensor record_goal_net(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
+                         const Tensor& sampler_out, const Tensor& initial) const;
   void collect_chunk(const Pending& pending, std::span<const GenerateRequest> requests,
                      std::vector<GeneratedMotion>& out, GenerateStats* profile) const;
 
@@ -137,7 +141,23 @@ std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, con
   }
   p.task = static_cast<uint32_t>(task - m.tasks.begin());
   p.goal_task = static_cast<uint32_t>(std::find(m.goal_tasks.begin(), m.goal_tasks.end(), q.task) - m.goal_tasks.begin());
-  if (!q.object || q.object->points.empty()) return field_error(index, "object is missing (no points)");
+  if (q.keyframes) {
+    const MotionKeyframes& k = *q.keyframes;
+    if (k.sampler_output.size() != sampler.output_size() || k.goal_output.size() != 2ull * goal.output_size()) {
+      return field_error(index, "keyframes hold " + std::to_string(k.sampler_output.size()) + " + " +
+                                    std::to_string(k.goal_output.size()) + " values, this model's are " +
+                                    std::to_string(sampler.output_size()) + " + " +
+                                    std::to_string(2 * goal.output_size()) + " (another model made them)");
+    }
+    for (const auto* values : {&k.sampler_output, &k.goal_output}) {
+      for (float v : *values) {
+        if (!std::isfinite(v)) return field_error(index, "keyframes hold a value that is not finite");
+      }
+    }
+    p.keyframes = &k;
+  } else if (!q.object || q.object->points.empty()) {
+    return field_error(index, "object is missing (no points)");
+  }
   for (size_t k = 0; k < q.betas.size(); ++k) {
     if (!std::isfinite(q.betas[k])) return field_error(index, "betas[" + std::to_string(k) + "] is not finite");
   }
@@ -205,13 +225,14 @@ std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, con
                                                q.object_translation[2] - p.frame.origin[2]});
 
   // Outside what the model was trained on: a warning per figure, the request still runs.
-  if (m.envelope) {
+  if (m.envelope && q.object) {
     const runtime::RequestFigures figures = runtime::request_figures(*q.object, p.object_rotation, p.object_translation);
     for (const auto& w : runtime::envelope_warnings(*m.envelope, figures, q.betas)) {
       p.warnings.push_back("request " + std::to_string(index) + ": " + w);
     }
   }
 
+  if (p.keyframes != nullptr) return {};  // no latents: stages 1 and 2 do not run
   p.z_object.resize(m.object_latent);
   p.z_touch.resize(m.goal_latent);
   p.z_task.resize(m.goal_latent);
@@ -222,24 +243,12 @@ std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, con
   return {};
 }
 
-Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared> chunk,
-                                                       std::span<const GenerateRequest> requests,
-                                                       GenerateStats* profile) const {
+// Stage 1: the object sampler's raw output row per request (t_off, r_off), canonical frame.
+Tensor Generator::Impl::record_object_sampler(std::span<const Prepared> chunk,
+                                              std::span<const GenerateRequest> requests) const {
   const ModelManifest& m = manifest;
-  auto stage_start = std::chrono::steady_clock::now();
-  // Profiling only: ends a stage with a finish() so that its work is counted in it.
-  auto end_stage = [&](double* seconds) {
-    if (profile == nullptr) return;
-    backend.finish();
-    const auto now = std::chrono::steady_clock::now();
-    *seconds += std::chrono::duration<double>(now - stage_start).count();
-    stage_start = now;
-  };
   const auto n = static_cast<uint32_t>(chunk.size());
-  const uint32_t joints = m.joints;
-
-  // Stage 1 input.
-  std::vector<float> z, onehot, betas, t_init, r_init, initial;
+  std::vector<float> z, onehot, betas, t_init, r_init;
   for (const Prepared& p : chunk) {
     const GenerateRequest& q = requests[p.index];
     z.insert(z.end(), p.z_object.begin(), p.z_object.end());
@@ -247,15 +256,17 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
     betas.insert(betas.end(), q.betas.begin(), q.betas.end());
     t_init.insert(t_init.end(), p.object_translation.begin(), p.object_translation.end());
     r_init.insert(r_init.end(), p.object_rotation.begin(), p.object_rotation.begin() + 6);
-    initial.insert(initial.end(), p.object_rotation.begin(), p.object_rotation.end());
-    initial.insert(initial.end(), p.object_translation.begin(), p.object_translation.end());
   }
   const Tensor x_object = upload(backend, object_sampler_input(m, n, {z, onehot, betas, t_init, r_init}));
-  const Tensor sampler_out = sampler.forward(x_object, n);
-  end_stage(profile ? &profile->stage_seconds[0] : nullptr);
+  return sampler.forward(x_object, n);
+}
 
-  // Stage 2 input: rows [0, n) touch, [n, 2n) task; t_o of the task rows and every BPS feature
-  // are written on the device.
+// Stage 2: the goal net's rows [0, n) touch (object at its start), [n, 2n) task (at stage 1's
+// target); t_o of the task rows and every BPS feature are written on the device.
+Tensor Generator::Impl::record_goal_net(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
+                                        const Tensor& sampler_out, const Tensor& initial) const {
+  const ModelManifest& m = manifest;
+  const auto n = static_cast<uint32_t>(chunk.size());
   std::vector<float> goal_betas, goal_t, goal_onehot, goal_z;
   for (int block = 0; block < 2; ++block) {
     for (const Prepared& p : chunk) {
@@ -291,14 +302,58 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
     }
   }
   Tensor bps_rot = upload(backend, bps_rotations);
-  const Tensor initial_t = upload(backend, initial);
   const uint32_t goal_stride = m.goal_net_input();
   backend.object_placement({n, sampler.output_size(), goal_stride, m.betas},
-                           {&sampler_out, &initial_t, &goal_input, &bps_rot});
+                           {&sampler_out, &initial, &goal_input, &bps_rot});
   const Tensor points_t = upload(backend, all_points);
   backend.bps_encode({2 * n, points, m.bps_points, goal_stride, m.betas + 3}, {&points_t, &bps_rot, &basis, &goal_input});
-  const Tensor goal_out = goal.forward(goal_input, 2 * n);
-  end_stage(profile ? &profile->stage_seconds[1] : nullptr);
+  return goal.forward(goal_input, 2 * n);
+}
+
+Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared> chunk,
+                                                       std::span<const GenerateRequest> requests,
+                                                       GenerateStats* profile) const {
+  const ModelManifest& m = manifest;
+  auto stage_start = std::chrono::steady_clock::now();
+  // Profiling only: ends a stage with a finish() so that its work is counted in it.
+  auto end_stage = [&](double* seconds) {
+    if (profile == nullptr) return;
+    backend.finish();
+    const auto now = std::chrono::steady_clock::now();
+    *seconds += std::chrono::duration<double>(now - stage_start).count();
+    stage_start = now;
+  };
+  const auto n = static_cast<uint32_t>(chunk.size());
+  const uint32_t joints = m.joints;
+
+  std::vector<float> betas, initial;
+  for (const Prepared& p : chunk) {
+    const GenerateRequest& q = requests[p.index];
+    betas.insert(betas.end(), q.betas.begin(), q.betas.end());
+    initial.insert(initial.end(), p.object_rotation.begin(), p.object_rotation.end());
+    initial.insert(initial.end(), p.object_translation.begin(), p.object_translation.end());
+  }
+  const Tensor initial_t = upload(backend, initial);
+  // A chunk is all fresh requests or all given keyframes (generate() groups them).
+  Tensor sampler_out, goal_out;
+  if (chunk.front().keyframes != nullptr) {
+    std::vector<float> sampled, goals(2ull * n * goal.output_size());
+    for (uint32_t r = 0; r < n; ++r) {
+      const MotionKeyframes& k = *chunk[r].keyframes;
+      sampled.insert(sampled.end(), k.sampler_output.begin(), k.sampler_output.end());
+      for (uint32_t block = 0; block < 2; ++block) {
+        std::copy_n(k.goal_output.begin() + std::ptrdiff_t{block} * goal.output_size(), goal.output_size(),
+                    goals.begin() + static_cast<std::ptrdiff_t>((uint64_t{block} * n + r) * goal.output_size()));
+      }
+    }
+    sampler_out = upload(backend, sampled);
+    goal_out = upload(backend, goals);
+  } else {
+    sampler_out = record_object_sampler(chunk, requests);
+    end_stage(profile ? &profile->stage_seconds[0] : nullptr);
+    goal_out = record_goal_net(chunk, requests, sampler_out, initial_t);
+    end_stage(profile ? &profile->stage_seconds[1] : nullptr);
+  }
 
   // Stage 3: keyframes in their segment frames, synthesis, evaluation, back to canonical.
   const Tensor betas_t = upload(backend, betas);
@@ -344,8 +399,8 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
                         {&posed.markers, &initial_t, &object_rotations, &object_translations});
   end_stage(profile ? &profile->stage_seconds[3] : nullptr);
 
-  return {chunk,       std::move(request_pieces), std::move(taus), contact_count, rotations,        translations,
-          posed.joints, object_rotations,         object_translations, sampler_out, contacts};
+  return {chunk,        std::move(request_pieces), std::move(taus), contact_count, rotations, translations,
+          posed.joints, object_rotations,          object_translations, sampler_out, goal_out, contacts};
 }
 
 void Generator::Impl::collect_chunk(const Pending& pending, std::span<const GenerateRequest> requests,
@@ -362,7 +417,7 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
   const std::vector<float> rot = read(backend, pending.rotations), trans = read(backend, pending.translations),
                            joint_pos = read(backend, pending.joints), obj_rot = read(backend, pending.object_rotations),
                            obj_t = read(backend, pending.object_translations),
-                           sampled = read(backend, pending.sampler_out),
+                           sampled = read(backend, pending.sampler_out), goals = read(backend, pending.goal_out),
                            logits = contact_count > 0 ? read(backend, pending.contacts) : std::vector<float>();
   // Each request fills its own GeneratedMotion: the host's part runs on every core.
 #pragma omp parallel for schedule(dynamic)
@@ -416,9 +471,16 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
       }
     }
     g.frames = static_cast<uint32_t>(g.tau.size());
-    for (const auto& w : q.object->warnings) g.warnings.push_back("request " + std::to_string(p.index) + ": " + w);
+    if (q.object) {
+      for (const auto& w : q.object->warnings) g.warnings.push_back("request " + std::to_string(p.index) + ": " + w);
+    }
     g.warnings.insert(g.warnings.end(), p.warnings.begin(), p.warnings.end());
     const float* s = &sampled[uint64_t{r} * sampler.output_size()];
+    g.keyframes.sampler_output.assign(s, s + sampler.output_size());
+    for (uint64_t block = 0; block < 2; ++block) {
+      const auto row = goals.begin() + static_cast<std::ptrdiff_t>((block * n + r) * goal.output_size());
+      g.keyframes.goal_output.insert(g.keyframes.goal_output.end(), row, row + goal.output_size());
+    }
     const runtime::Rotation off = runtime::rotation_from_6d(s + 3);
     Matrix3 off_m;
     std::copy(off.begin(), off.end(), off_m.begin());
@@ -478,13 +540,18 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
     collected += p.chunk.size();
     if (options.on_chunk_done) options.on_chunk_done(collected, ready.size(), frames_done);
   };
-  for (size_t first = 0; first < ready.size(); first += per_chunk) {
-    const size_t count = std::min<size_t>(per_chunk, ready.size() - first);
-    Impl::Pending next = impl_->record_chunk(std::span(ready).subspan(first, count), requests, profile);
-    impl_->backend.flush();
-    ++chunks;
-    if (pending) collect(*pending);
-    pending = std::move(next);
+  // Requests with keyframes skip stages 1 and 2: they form chunks of their own, after the others.
+  const auto keyed = std::stable_partition(ready.begin(), ready.end(), [](const Prepared& p) { return p.keyframes == nullptr; });
+  const size_t fresh = static_cast<size_t>(keyed - ready.begin());
+  for (const auto& [begin, end] : {std::pair<size_t, size_t>{0, fresh}, {fresh, ready.size()}}) {
+    for (size_t first = begin; first < end; first += per_chunk) {
+      const size_t count = std::min<size_t>(per_chunk, end - first);
+      Impl::Pending next = impl_->record_chunk(std::span(ready).subspan(first, count), requests, profile);
+      impl_->backend.flush();
+      ++chunks;
+      if (pending) collect(*pending);
+      pending = std::move(next);
+    }
   }
   if (pending) collect(*pending);
   if (stats != nullptr) {

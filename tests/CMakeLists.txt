@@ -195,6 +195,23 @@ add_test(NAME cli.generate_bad_tau COMMAND ${cli} generate --tau "dense-start:20
 set_tests_properties(cli.generate_bad_tau PROPERTIES PASS_REGULAR_EXPRESSION "approach: .*dense-start:20")
 add_test(NAME cli.generate_missing_object COMMAND ${cli} generate --backend cpu --object /no/such/mesh.obj)
 set_tests_properties(cli.generate_missing_object PROPERTIES PASS_REGULAR_EXPRESSION "/no/such/mesh.obj")
+# toho upsample's refusals (its bit-identical output is checked in generate_checks.sh).
+add_test(NAME cli.upsample_no_source
+  COMMAND sh -c "${cli} body --npz upsample_body.npz --force > /dev/null && ${cli} upsample upsample_body.npz --fps 60 --out upsample_x.npz"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.upsample_no_source PROPERTIES
+  PASS_REGULAR_EXPRESSION "upsample_body.npz: source_version is missing: this motion has no source")
+add_test(NAME cli.upsample_other_model
+  COMMAND sh -c "${cli} generate --backend cpu --frames 5 --format npz --out upsample_in --quiet --force && ${cli} upsample upsample_in/request_0.npz --fps 60 --out upsample_x.npz --force --model ${CMAKE_CURRENT_BINARY_DIR}/cli_model.safetensors"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.upsample_other_model PROPERTIES FIXTURES_REQUIRED cli_model
+  PASS_REGULAR_EXPRESSION "was made by the model 'toho-demo-procedural.safetensors' \\(fingerprint [0-9a-f]+\\), not by")
+add_test(NAME cli.upsample_needs_a_schedule COMMAND ${cli} upsample motion.npz --out x.npz)
+set_tests_properties(cli.upsample_needs_a_schedule PROPERTIES PASS_REGULAR_EXPRESSION "give one of --fps F and --tau SPEC")
+add_test(NAME cli.upsample_bad_output COMMAND ${cli} upsample motion.npz --fps 60 --out x.txt)
+set_tests_properties(cli.upsample_bad_output PROPERTIES PASS_REGULAR_EXPRESSION "'x.txt' must end in .glb, .npz or .json")
+add_test(NAME cli.upsample_missing_file COMMAND ${cli} upsample /no/such/motion.npz --fps 60 --out x.npz)
+set_tests_properties(cli.upsample_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "/no/such/motion.npz")
 add_test(NAME cli.generate_unknown_task COMMAND ${cli} generate --backend cpu --task juggle --out unknown_task --force
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli.generate_unknown_task PROPERTIES PASS_REGULAR_EXPRESSION "request 0: task 'juggle' is not one of the model's tasks")

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "runtime/export/export_input.hpp"
+#include "tests/expect_error.hpp"
 #include "toho/motion_export.hpp"
 #include "toho/toho.hpp"
 
@@ -587,6 +588,62 @@ TEST_F(ExportTest, AmassNpzHasTheDocumentedKeys) {
   const int status = std::system(command.c_str());
   std::cout << read_text(report);
   EXPECT_EQ(status, 0) << read_text(report);
+}
+
+// The npz's source_* keys (toho upsample): what read_motion_source gives back is the request's
+// input to stages 3 and 4, exactly; a file without them, or with a bad one, is refused by key.
+TEST_F(ExportTest, AmassNpzSourceReadsBackAsTheRequest) {
+  const Generated& g = generated();
+  const fs::path path = dir_ / "motion.npz";
+  MotionExportInput in = input_for(g);
+  in.model = {"tiny_model.safetensors", false, "test", "0123456789abcdef"};
+  in.source = {&g.request, R"({"object": "mug"})"};
+  write_amass_npz(path, in, kFrameRate);
+  const MotionSourceFile s = read_motion_source(path);
+  EXPECT_EQ(s.model_name, "tiny_model.safetensors");
+  EXPECT_EQ(s.model_fingerprint, "0123456789abcdef");
+  EXPECT_EQ(s.body_name, "procedural");
+  EXPECT_EQ(s.request_json, R"({"object": "mug"})");
+  EXPECT_EQ(s.frame_rate, kFrameRate);
+  EXPECT_EQ(s.frames, g.motion.frames);
+  const GenerateRequest& q = s.request;
+  EXPECT_EQ(q.task, g.request.task);
+  EXPECT_EQ(q.betas, g.request.betas);
+  EXPECT_EQ(q.start_pose, g.request.start_pose);
+  EXPECT_EQ(q.start_translation, g.request.start_translation);
+  EXPECT_EQ(q.object_rotation, g.request.object_rotation);
+  EXPECT_EQ(q.object_translation, g.request.object_translation);
+  EXPECT_EQ(q.approach.duration_seconds, g.request.approach.duration_seconds);
+  EXPECT_EQ(q.manipulation.duration_seconds, g.request.manipulation.duration_seconds);
+  ASSERT_TRUE(q.keyframes.has_value());
+  EXPECT_EQ(q.keyframes->sampler_output, g.motion.keyframes.sampler_output);
+  EXPECT_EQ(q.keyframes->goal_output, g.motion.keyframes.goal_output);
+  EXPECT_EQ(q.object, nullptr);
+  // Each segment's τ, the manipulation's shared touch frame put back.
+  EXPECT_EQ(s.tau[0], g.request.approach.tau);
+  EXPECT_EQ(s.tau[1], g.request.manipulation.tau);
+
+  // Twice the frame rate: the uniform grid's every point kept; another rate: its own grid.
+  EXPECT_EQ(resampled_tau(s.tau[0], kFrameRate, 1.0, 2 * kFrameRate), tau_uniform(23));
+  EXPECT_EQ(resampled_tau(s.tau[0], kFrameRate, 1.0, 1.5 * kFrameRate), tau_from_duration(1.0, 1.5 * kFrameRate));
+  const std::vector<float> uneven = {0.0f, 0.3f, 1.0f};
+  EXPECT_EQ(resampled_tau(uneven, kFrameRate, 2.0, 2 * kFrameRate), tau_from_duration(2.0, 2 * kFrameRate));
+  expect_error_containing([&] { resampled_tau(s.tau[0], kFrameRate, 1.0, 0.0); }, "fps must be finite and > 0");
+
+  // Without a source: refused, naming the key and how to make one.
+  const fs::path plain = dir_ / "plain.npz";
+  write_amass_npz(plain, input_for(g), kFrameRate);
+  expect_error_containing([&] { read_motion_source(plain); }, "plain.npz: source_version is missing");
+  // A source without keyframes or a fingerprint is not written.
+  MotionExportInput no_print = in;
+  no_print.model.fingerprint.clear();
+  expect_error_containing([&] { write_amass_npz(dir_ / "x.npz", no_print, kFrameRate); }, "model's fingerprint");
+  GeneratedMotion bare = g.motion;
+  bare.keyframes = {};
+  MotionExportInput no_keys = in;
+  no_keys.motion = &bare;
+  expect_error_containing([&] { write_amass_npz(dir_ / "x.npz", no_keys, kFrameRate); }, "motion's keyframes");
+  EXPECT_FALSE(fs::exists(dir_ / "x.npz"));
 }
 
 TEST_F(ExportTest, MotionJsonHoldsEveryFrameAndTheRequest) {

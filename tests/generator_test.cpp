@@ -1,6 +1,7 @@
 // The four-stage runtime end to end on the tiny fixture model and the procedural body:
 // backends against each other, run to run, batched against one by one, one submit per
 // chunk, the object still through the approach and rigid in a rigid hand, bad requests.
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -185,6 +186,70 @@ TEST_F(GeneratorTest, TheObjectWaitsThenMovesWithARigidHand) {
     const float* first = &g.object_translation[0];
     const float* last = &g.object_translation[3 * (g.frames - 1)];
     EXPECT_GT(std::hypot(last[0] - first[0], last[1] - first[1], last[2] - first[2]), 0.01) << "request " << i;
+  }
+}
+
+// Frame `f` of `a` equals, bit for bit, the frame of `b` in the same segment at the same τ.
+void expect_frame_in(const GeneratedMotion& a, uint32_t f, const GeneratedMotion& b, const std::string& what) {
+  uint32_t g = 0;
+  while (g < b.frames && !(b.segment[g] == a.segment[f] && b.tau[g] == a.tau[f])) ++g;
+  ASSERT_LT(g, b.frames) << what << ": no frame at segment " << int{a.segment[f]} << " τ " << a.tau[f];
+  auto same = [&](const std::vector<float>& x, const std::vector<float>& y, size_t width, const char* name) {
+    if (x.empty() && y.empty()) return;
+    EXPECT_TRUE(std::equal(x.begin() + f * width, x.begin() + (f + 1) * width, y.begin() + g * width))
+        << what << ": " << name << " of frame " << f << " (τ " << a.tau[f] << ")";
+  };
+  same(a.rotations, b.rotations, 55 * 9, "rotations");
+  same(a.translation, b.translation, 3, "translation");
+  same(a.joints, b.joints, 55 * 3, "joints");
+  same(a.object_rotation, b.object_rotation, 9, "object rotation");
+  same(a.object_translation, b.object_translation, 3, "object translation");
+  same(a.contacts, b.contacts, a.contacts.size() / std::max<size_t>(a.frames, 1), "contacts");
+  EXPECT_EQ(a.time[f], b.time[g]) << what;
+}
+
+// toho upsample's path: the keyframes of a batched run, given back one request at a time with
+// other τ (denser, a single frame, out of order), give every frame at a τ the run had bit for
+// bit, on both backends; no object is needed.
+TEST_F(GeneratorTest, KeyframesRemakeTheSameFramesAtOtherTau) {
+  auto cpu = make_cpu_backend();
+  auto vulkan = make_vulkan_backend(context());
+  for (Backend* backend : {cpu.get(), static_cast<Backend*>(vulkan.get())}) {
+    const Generator generator(*backend, model_, procedural_body());
+    const auto requests = some_requests(3);
+    const auto runs = generator.generate(requests);
+    for (size_t i = 0; i < requests.size(); ++i) {
+      const std::string at = backend->name() + " request " + std::to_string(i);
+      ASSERT_TRUE(runs[i].error.empty()) << runs[i].error;
+      ASSERT_EQ(runs[i].keyframes.goal_output.size() % 2, 0u);
+      GenerateRequest again = requests[i];
+      again.object.reset();
+      again.keyframes = runs[i].keyframes;
+      // The approach twice as dense; the manipulation's own τ reversed with points between.
+      again.approach.tau = tau_uniform(static_cast<uint32_t>(2 * requests[i].approach.tau.size() - 1));
+      std::vector<float> m = requests[i].manipulation.tau;
+      for (size_t k = 0; k + 1 < requests[i].manipulation.tau.size(); ++k) {
+        m.push_back(0.5f * (requests[i].manipulation.tau[k] + requests[i].manipulation.tau[k + 1]));
+      }
+      std::reverse(m.begin(), m.end());
+      again.manipulation.tau = m;
+      const auto remade = generator.generate(std::span(&again, 1));
+      ASSERT_TRUE(remade[0].error.empty()) << remade[0].error;
+      EXPECT_EQ(remade[0].keyframes.goal_output, runs[i].keyframes.goal_output) << at;
+      for (uint32_t f = 0; f < runs[i].frames; ++f) expect_frame_in(runs[i], f, remade[0], at);
+      // One approach frame alone: a one-row product.
+      again.approach.tau = {runs[i].tau[3]};
+      again.manipulation.tau = {0.0f};
+      const auto single = generator.generate(std::span(&again, 1));
+      ASSERT_TRUE(single[0].error.empty()) << single[0].error;
+      expect_frame_in(runs[i], 3, single[0], at + " one frame");
+    }
+    // Keyframes of another model's size are refused by name.
+    GenerateRequest wrong = requests[0];
+    wrong.keyframes = runs[0].keyframes;
+    wrong.keyframes->goal_output.pop_back();
+    const auto refused = generator.generate(std::span(&wrong, 1));
+    EXPECT_NE(refused[0].error.find("request 0: keyframes hold"), std::string::npos) << refused[0].error;
   }
 }
 

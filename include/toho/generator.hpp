@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -33,6 +34,15 @@ struct SegmentTiming {
   double duration_seconds = 63.0 / 30.0;
 };
 
+// The outputs of stages 1 and 2 for one request, in its canonical frame: with the request's
+// start and the object's initial pose they fix stages 3 and 4, so a motion can be made again at
+// any other τ (toho upsample) without the object's points or the latents.
+struct MotionKeyframes {
+  std::vector<float> sampler_output;  // stage 1's row: t_off (3), r_off (6D)
+  std::vector<float> goal_output;     // stage 2's two rows, touch then task: pose (6D) and transl, each
+  bool empty() const { return sampler_output.empty() && goal_output.empty(); }
+};
+
 struct GenerateRequest {
   std::string task;                             // one of the model's tasks
   std::shared_ptr<const ObjectShape> object;    // its points feed the BPS feature
@@ -46,6 +56,10 @@ struct GenerateRequest {
   // stage)); negative: its position in the batch. Give it to get the same motion one by one.
   int64_t stream = -1;
   SegmentTiming approach, manipulation;        // empty tau: 64 uniform frames each
+  // Given (GeneratedMotion::keyframes of an earlier run with the same model, body and request):
+  // stages 1 and 2 are skipped, the object may be null, and the frames at τ the earlier run had
+  // come back bit for bit.
+  std::optional<MotionKeyframes> keyframes;
 };
 
 struct GenerateOptions {
@@ -75,6 +89,7 @@ struct GeneratedMotion {
   std::vector<float> object_rotation;     // frames x 9
   std::vector<float> object_translation;  // frames x 3
   std::vector<float> contacts;      // frames x 8 foot-contact probabilities, when the model has them
+  MotionKeyframes keyframes;        // stages 1 and 2's outputs, to run stages 3 and 4 again
   // The sampled final object pose (stage 1), world.
   Matrix3 final_object_rotation{};
   std::array<float, 3> final_object_translation{};

@@ -87,6 +87,10 @@ void save_model(const Model& model, const std::string& path, StorageType storage
 // seed gives the same bits on every machine.
 Model init_model(const ModelManifest& manifest, uint64_t seed);
 
+// 16 hex digits identifying the manifest and every tensor's fp32 values (FNV-1a 64): a motion
+// export records it, so a file can be matched to the model that made it. Not a security hash.
+std::string model_fingerprint(const Model& model);
+
 struct NetworkSize {
   std::string network;
   uint64_t tensors = 0;

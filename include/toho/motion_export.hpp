@@ -28,6 +28,14 @@ struct MotionModelInfo {
   std::string name;        // the file it was loaded from, or the embedded default model's file name
   bool embedded = false;   // the library's embedded default model (include/toho/default_model.hpp)
   std::string provenance;  // the manifest's
+  std::string fingerprint;  // model_fingerprint(): the npz's source_model_fingerprint
+};
+
+// What `toho upsample` needs to make the motion again at other τ: the npz's source_* keys
+// (docs/EXPORTS.md, "Source"). Without a request the npz has none.
+struct MotionSource {
+  const GenerateRequest* request = nullptr;  // the request that made the motion
+  std::string request_json;                  // the request as understood (toho generate's), or empty
 };
 
 struct MotionExportInput {
@@ -40,6 +48,7 @@ struct MotionExportInput {
   // A static box under the object's start (support_under, scene_support.hpp): the glTF's
   // "support" node and the JSON's "support"; none: neither (the npz never has one).
   std::optional<SupportBox> support;
+  MotionSource source;  // the npz's source_* keys; needs motion->keyframes and model.fingerprint
 };
 
 void write_glb(const std::filesystem::path& path, const MotionExportInput& input);

@@ -17,6 +17,7 @@
 #include "toho/model.hpp"
 #include "toho/model_envelope.hpp"
 #include "toho/motion_export.hpp"
+#include "toho/motion_source.hpp"
 #include "toho/npy.hpp"
 #include "toho/npz.hpp"
 #include "toho/object.hpp"

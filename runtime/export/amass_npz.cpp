@@ -7,6 +7,7 @@
 #include "runtime/export/export_input.hpp"
 #include "toho/error.hpp"
 #include "toho/motion_export.hpp"
+#include "toho/motion_source.hpp"
 #include "toho/npz.hpp"
 #include "toho/rotation.hpp"
 
@@ -26,6 +27,41 @@ std::vector<float> columns(const std::vector<float>& values, uint64_t rows, uint
     out.insert(out.end(), begin, begin + static_cast<std::ptrdiff_t>(count));
   }
   return out;
+}
+
+// The source_* keys: the request's inputs to stages 3 and 4 and the keyframes stages 1 and 2
+// made, with the model and body that ran (read back by read_motion_source).
+void add_source(NpzWriter& npz, const std::filesystem::path& path, const MotionExportInput& input) {
+  const GenerateRequest& q = *input.source.request;
+  const GeneratedMotion& m = *input.motion;
+  if (m.keyframes.sampler_output.empty() || m.keyframes.goal_output.size() % 2 != 0 || m.keyframes.goal_output.empty()) {
+    throw Error(path.string() + ": a source needs the motion's keyframes (GeneratedMotion::keyframes is empty)");
+  }
+  if (input.model.fingerprint.empty()) {
+    throw Error(path.string() + ": a source needs the model's fingerprint (MotionModelInfo::fingerprint is empty)");
+  }
+  std::vector<float> start_pose = q.start_pose;
+  if (start_pose.empty()) {
+    for (uint32_t j = 0; j < kBodyJoints; ++j) start_pose.insert(start_pose.end(), {1, 0, 0, 0, 1, 0});
+  }
+  if (start_pose.size() != 6ull * kBodyJoints) {
+    throw Error(path.string() + ": the source request's start_pose has " + std::to_string(start_pose.size()) +
+                " values, expected " + std::to_string(6 * kBodyJoints));
+  }
+  npz.add("source_version", std::vector<uint64_t>{}, std::vector<int32_t>{kMotionSourceVersion});
+  npz.add_string("source_model", input.model.name);
+  npz.add_string("source_model_fingerprint", input.model.fingerprint);
+  npz.add_string("source_body", input.body->name);
+  npz.add_string("source_task", q.task);
+  npz.add("source_start_pose", std::vector<uint64_t>{kBodyJoints, 6}, start_pose);
+  npz.add("source_start_translation", std::vector<uint64_t>{3}, q.start_translation);
+  npz.add("source_object_rotation", std::vector<uint64_t>{3, 3}, q.object_rotation);
+  npz.add("source_object_translation", std::vector<uint64_t>{3}, q.object_translation);
+  npz.add("source_durations", std::vector<uint64_t>{2},
+          std::vector<double>{q.approach.duration_seconds, q.manipulation.duration_seconds});
+  npz.add("source_sampler_output", std::vector<uint64_t>{m.keyframes.sampler_output.size()}, m.keyframes.sampler_output);
+  npz.add("source_goal_output", std::vector<uint64_t>{2, m.keyframes.goal_output.size() / 2}, m.keyframes.goal_output);
+  if (!input.source.request_json.empty()) npz.add_string("source_request", input.source.request_json);
 }
 
 }  // namespace
@@ -76,6 +112,7 @@ void write_amass_npz(const std::filesystem::path& path, const MotionExportInput&
   npz.add("joints", std::vector<uint64_t>{n, kBodyJoints, 3}, m.joints);
   if (!m.contacts.empty()) npz.add("contacts", std::vector<uint64_t>{n, m.contacts.size() / n}, m.contacts);
   if (input.object != nullptr) npz.add_string("object_name", input.object->name);
+  if (input.source.request != nullptr) add_source(npz, path, input);
   npz.commit();
 }
 

@@ -15,7 +15,25 @@ contacts=$("$toho" info --default --json | /usr/bin/python3 -c \
   'import json, sys; ib = json.load(sys.stdin)["manifest"]["inbetween"]; print(ib["contact_markers"] if ib["contact_head"] else 0)')
 if [ "$contacts" -gt 0 ]; then contact_flag="--contacts $contacts"; else contact_flag=""; fi
 # shellcheck disable=SC2086
-/usr/bin/python3 "$source_dir/tests/export/check_amass_npz.py" "$work/request_0.npz" 43 30 --object mug $contact_flag
+/usr/bin/python3 "$source_dir/tests/export/check_amass_npz.py" "$work/request_0.npz" 43 30 --object mug --source $contact_flag
+# toho upsample: 4 x the frame rate puts 3 frames between each pair (23 x 4 + 1 approach frames,
+# 19 x 4 + 1 manipulation frames, the touch frame once: 169), in every format; every input
+# frame comes back bit for bit.
+"$toho" upsample "$work/request_0.npz" --fps 120 --backend "$backend" --quiet \
+  --out "$work/up/request_0.npz" --out "$work/up/request_0.glb" --out "$work/up/request_0.json"
+# shellcheck disable=SC2086
+/usr/bin/python3 "$source_dir/tests/export/check_amass_npz.py" "$work/up/request_0.npz" 169 120 --object mug --source $contact_flag
+/usr/bin/python3 - "$work/request_0.npz" "$work/up/request_0.npz" "$work/up/request_0.json" <<'PY'
+import json, sys
+import numpy as np
+a, b = np.load(sys.argv[1]), np.load(sys.argv[2])
+at = [int(np.flatnonzero((b["time"] == t) & (b["segment"] == s))[0]) for t, s in zip(a["time"], a["segment"])]
+assert at == list(range(0, 169, 4)), at
+for key in ("poses", "trans", "joints", "object_transl", "object_orient", "tau") + (("contacts",) if "contacts" in a.files else ()):
+    assert np.array_equal(a[key], b[key][at]), key
+d = json.load(open(sys.argv[3]))
+assert d["frames"] == 169 and d["fps"] == 120 and d["request"]["upsampled"]["frames_before"] == 43, d["request"]
+PY
 # The defaults: the embedded model, the stand pose with the feet on the ground, the mug on a table ahead.
 /usr/bin/python3 - "$work/request_0.json" <<'PY'
 import json, sys
@@ -35,4 +53,5 @@ if [ "$status" -eq 77 ]; then
 fi
 [ "$status" -eq 0 ]
 node "$source_dir/tests/export/validate_gltf.js" "$work/request_0.glb"
+node "$source_dir/tests/export/validate_gltf.js" "$work/up/request_0.glb"
 echo "generate checks passed ($backend)"

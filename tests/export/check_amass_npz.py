@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Checks an AMASS-style .npz written by toho::write_amass_npz against docs/EXPORTS.md.
 
-    /usr/bin/python3 tests/export/check_amass_npz.py FILE FRAMES FRAME_RATE [--contacts K] [--object NAME]
+    /usr/bin/python3 tests/export/check_amass_npz.py FILE FRAMES FRAME_RATE [--contacts K] [--object NAME] [--source]
 
 numpy loads it without allow_pickle; every key has the documented dtype and shape, every
 number is finite, and the split pose keys are columns of `poses`. Exit 0 when it all holds.
@@ -19,6 +19,7 @@ def main():
     parser.add_argument("frame_rate", type=float)
     parser.add_argument("--contacts", type=int, default=0)
     parser.add_argument("--object", default=None)
+    parser.add_argument("--source", action="store_true", help="the file has toho upsample's source_* keys")
     args = parser.parse_args()
     n = args.frames
 
@@ -48,9 +49,21 @@ def main():
     if args.object is not None:
         expected["object_name"] = ("<U", ())
 
+    if args.source:
+        expected.update({
+            "source_version": ("<i4", ()), "source_model": ("<U", ()), "source_model_fingerprint": ("<U", ()),
+            "source_body": ("<U", ()), "source_task": ("<U", ()), "source_start_pose": ("<f4", (55, 6)),
+            "source_start_translation": ("<f4", (3,)), "source_object_rotation": ("<f4", (3, 3)),
+            "source_object_translation": ("<f4", (3,)), "source_durations": ("<f8", (2,)),
+            "source_sampler_output": ("<f4", (9,)), "source_request": ("<U", ()),
+        })
+
     problems = []
     with np.load(args.file, allow_pickle=False) as data:
         keys = set(data.files)
+        if args.source and "source_goal_output" in keys:
+            # (2, the goal net's outputs): pose (6D) and transl of the touch and task keyframes.
+            expected["source_goal_output"] = ("<f4", (2, data["source_goal_output"].shape[-1]))
         if keys != set(expected):
             problems.append(f"keys {sorted(keys)}, expected {sorted(expected)}")
         arrays = {k: data[k] for k in keys & set(expected)}
@@ -90,6 +103,8 @@ def main():
             problems.append("time goes back")
         if not set(np.unique(value("segment"))) <= {0, 1}:
             problems.append("segment holds values other than 0 and 1")
+        if args.source and len(str(value("source_model_fingerprint"))) != 16:
+            problems.append(f"source_model_fingerprint is {value('source_model_fingerprint')!r}, not 16 hex digits")
         if abs(float(value("mocap_time_length")) - (float(value("time")[-1]) - float(value("time")[0]))) > 1e-6:
             problems.append("mocap_time_length is not the time span")
 
