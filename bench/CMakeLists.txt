@@ -17,3 +17,8 @@ add_executable(generator_bench generator_bench.cpp)
 target_include_directories(generator_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(generator_bench PRIVATE toho nlohmann_json::nlohmann_json)
 target_compile_options(generator_bench PRIVATE ${TOHO_WARNINGS})
+
+add_executable(upsample_bench upsample_bench.cpp)
+target_include_directories(upsample_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(upsample_bench PRIVATE toho nlohmann_json::nlohmann_json)
+target_compile_options(upsample_bench PRIVATE ${TOHO_WARNINGS})

@@ -1,5 +1,6 @@
 #pragma once
 // What every benchmark's command line shares: comma-separated lists and the backend by name.
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -40,6 +41,25 @@ inline std::unique_ptr<Backend> make_backend(const std::string& name, std::uniqu
     return make_vulkan_backend(*context);
   }
   throw Error(bench + ": unknown backend '" + name + "' (cpu, vulkan)");
+}
+
+// The host CPU as /proc/cpuinfo names it, with its widest vector extension: lavapipe's and
+// Eigen's speed depend on it, and the machine changes between runs (AVX-512 on one, AVX2 on
+// another), so every bench JSON records it.
+inline std::string host_cpu() {
+  std::ifstream info("/proc/cpuinfo");
+  std::string line, name = "unknown", flags;
+  while (std::getline(info, line)) {
+    const auto colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    const std::string key = line.substr(0, line.find_last_not_of(" \t", colon - 1) + 1);
+    if (key == "model name" && name == "unknown") name = line.substr(line.find_first_not_of(' ', colon + 1));
+    if (key == "flags" && flags.empty()) flags = " " + line.substr(colon + 1) + " ";
+  }
+  const char* widest = flags.find(" avx512f ") != std::string::npos ? "AVX-512"
+                       : flags.find(" avx2 ") != std::string::npos  ? "AVX2"
+                                                                     : "no AVX2";
+  return name + " (" + widest + ")";
 }
 
 }  // namespace toho::bench

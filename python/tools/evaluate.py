@@ -520,7 +520,9 @@ class GateGroundTruth:
         joints, markers, soles = posed_points(self.body, betas, local, transl, self.sole_ids)
         tau, seg, time_ = segments_of(T)
         return {"joints": joints, "markers": markers, "soles": soles, "tau": tau, "segment": seg, "time": time_,
-                "object_rotation": obj_R, "object_translation": obj_t, "source": source, "fps": (T - 1) / GATE_SECONDS}
+                "object_rotation": obj_R, "object_translation": obj_t, "source": source, "fps": (T - 1) / GATE_SECONDS,
+                "rotations": np.asarray(local, np.float64), "translation": np.asarray(transl, np.float64),
+                "betas": np.asarray(betas, np.float64)}
 
     def _data_motion(self, s):
         seq = sequence(self.data, s)
@@ -532,7 +534,8 @@ class GateGroundTruth:
         Ro, to = object_poses_gt(seq)
         return {"joints": joints, "markers": markers, "soles": soles, "tau": tau, "segment": seg,
                 "time": np.arange(n) / fps, "object_rotation": Ro, "object_translation": to,
-                "source": f"data set frames ({fps:g} fps)", "fps": fps}
+                "source": f"data set frames ({fps:g} fps)", "fps": fps, "rotations": R,
+                "translation": seq["trans"].astype(np.float64), "betas": seq["betas"].astype(np.float64)}
 
     def sequence(self, s, T):
         key = ("seq", s, T)
@@ -699,6 +702,26 @@ def lowest_foot(m):
     return float(min(m["markers"][:, Q.MARKERS_FOOT, 1].min(), m["soles"][..., 1].min() if m["soles"].size else np.inf))
 
 
+def gate_heldout_requests(data, count, tasks, seed, workdir):
+    """The gate's held-out requests: `count` sequences evenly spaced through the data set, those
+    whose task the model has, as requests lines without a tau schedule (the caller adds one).
+    Stream = 1 + the request's place (the default request is line 0 of every requests file)
+    -> ([(sequence index, sequence, requests line)], [skip notes])."""
+    S = len(data["seq_start"])
+    held, skipped = [], []
+    for s in [int(i) for i in np.unique(np.round(np.linspace(0, S - 1, min(S, count))).astype(int))]:
+        seq = sequence(data, s)
+        if seq["task"] not in tasks:
+            skipped.append(f"sequence {s}: task {seq['task']!r} is not one of the model's tasks")
+            continue
+        q = sequence_request(seq, float(data["fps"]), seed, 1 + len(held))
+        d = json.loads(pl.engine_request_line(q, workdir, f"heldout_{s}"))
+        for k in TAU_KEYS:
+            d.pop(k, None)
+        held.append((s, seq, d))
+    return held, skipped
+
+
 def gate_main(args):
     torch.set_num_threads(min(2, torch.get_num_threads()))
     t_start = time.time()
@@ -712,8 +735,6 @@ def gate_main(args):
     sole_ids = sole_vertex_ids(body)
     data = load_sequences(args.data)
     tasks = model_tasks(toho, model)
-    S = len(data["seq_start"])
-    ids = [int(i) for i in np.unique(np.round(np.linspace(0, S - 1, min(S, args.gate_requests))).astype(int))]
     work = args.keep or tempfile.mkdtemp(prefix="toho-gate-")
     os.makedirs(work, exist_ok=True)
     meshes, held = {}, []
@@ -726,17 +747,7 @@ def gate_main(args):
               "thresholds": {k: dataclasses.asdict(v) for k, v in Q.THRESHOLDS.items()}, "notes": []}
     try:
         # --- the requests -----------------------------------------------------------------------
-        skipped = []
-        for s in ids:
-            seq = sequence(data, s)
-            if seq["task"] not in tasks:
-                skipped.append(f"sequence {s}: task {seq['task']!r} is not one of the model's tasks")
-                continue
-            q = sequence_request(seq, float(data["fps"]), args.seed, 1 + len(held))
-            d = json.loads(pl.engine_request_line(q, work, f"heldout_{s}"))
-            for k in TAU_KEYS:
-                d.pop(k, None)
-            held.append((s, seq, d))
+        held, skipped = gate_heldout_requests(data, args.gate_requests, tasks, args.seed, work)
         report["notes"] += skipped
         lines = [{}] + [d for _, _, d in held]
         names = ["default"] + [f"heldout_{s}" for s, _, _ in held]
