@@ -12,7 +12,10 @@ distance to toho_inr at the same frames (mean, cm, log scale) at the 120 fps tar
 largest target rate when 120 is not one), with gt{B}_*'s error to the ground truth dashed and
 toho_inr's own error to the ground truth as a grey line. upsampling-speed.png (with --speed, {"results": [{"device", "motions", "schedule",
 "evaluate_frames_per_second", "end_to_end_frames_per_second"}]}): frames/s against the number of
-motions, log-log, one line per device x schedule (--schedules: only these)."""
+motions, log-log, one line per device x schedule (--schedules: only these).
+
+--tables FILE writes the markdown tables docs/UPSAMPLING.md quotes: quality per method and target
+rate, and (with --speed) frames/s per device, motions and schedule with the ratio to PyTorch."""
 import argparse
 import json
 import os
@@ -116,10 +119,52 @@ def plot_speed(s, path, schedules=None):
     plt.close(fig)
 
 
+def quality_table(q):
+    rates = [r for r in q["rates"] if r != 30.0]
+    rows = [r for r in q["rows"] if r["fps"] in rates]
+    methods = [m for m in q["methods"] if any(r["method"] == m for r in rows)]
+    head = "| method | " + " | ".join(f"{r:g} fps: error mean / p95 cm, accel ratio, to INR cm" for r in rates) + " |"
+    lines = [head, "|---|" + "---|" * len(rates)]
+    for m in methods:
+        cells = []
+        for rate in rates:
+            r = next(x for x in rows if x["method"] == m and x["fps"] == rate)
+            to_inr = f"{r['to_inr_mean_cm']:.4f}" if "to_inr_mean_cm" in r else "-"
+            cells.append(f"{r['joint_error_mean_cm']:.3f} / {r['joint_error_p95_cm']:.2f}, "
+                         f"{r['accel_ratio']:.3f}, {to_inr}")
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def speed_table(s):
+    res = s["results"]
+    torch = {(r["motions"], r["schedule"]): r for r in res if r["device"] == "pytorch"}
+    schedules = sorted({r["schedule"] for r in res}, key=lambda x: (x == "random", float(x[:-3]) if x != "random" else 0))
+    lines = ["| device | motions | " + " | ".join(f"{sc}: evaluate (x PyTorch) / end to end" for sc in schedules) + " |",
+             "|---|---|" + "---|" * len(schedules)]
+    for dev in sorted({r["device"] for r in res}, key=lambda d: (d == "pytorch", d)):
+        for n in sorted({r["motions"] for r in res if r["device"] == dev}):
+            cells = []
+            for sc in schedules:
+                r = next((x for x in res if (x["device"], x["motions"], x["schedule"]) == (dev, n, sc)), None)
+                if r is None:
+                    cells.append("-")
+                    continue
+                ev = r["evaluate_frames_per_second"]
+                ref = torch.get((n, sc))
+                ratio = f" ({ev / ref['evaluate_frames_per_second']:.1f}x)" if ref and dev != "pytorch" else ""
+                e2e = r.get("end_to_end_frames_per_second", r.get("inbetween_frames_per_second"))
+                tag = "" if "end_to_end_frames_per_second" in r else " (inbetweener only)"
+                cells.append(f"{ev / 1000:.0f}k{ratio} / {e2e / 1000:.1f}k{tag}")
+            lines.append(f"| {dev} | {n} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("quality", help="upsample_quality.py --json output")
     ap.add_argument("--speed", help="a speed JSON ({'results': [...]}) for upsampling-speed.png")
+    ap.add_argument("--tables", help="write the markdown tables to this file")
     ap.add_argument("--schedules", default="", help="--speed: only these schedules (comma-separated; default all)")
     ap.add_argument("--out-dir", default=os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
         os.path.abspath(__file__)))), "docs", "images"), help="where the PNGs go (default docs/images)")
@@ -129,11 +174,21 @@ def main(argv=None):
         path = os.path.join(args.out_dir, "upsampling-error.png")
         plot_error(json.load(f), path)
         print(f"wrote {path}")
+    speed = None
     if args.speed:
         with open(args.speed) as f:
-            path = os.path.join(args.out_dir, "upsampling-speed.png")
-            plot_speed(json.load(f), path, [x for x in args.schedules.split(",") if x])
-            print(f"wrote {path}")
+            speed = json.load(f)
+        path = os.path.join(args.out_dir, "upsampling-speed.png")
+        plot_speed(speed, path, [x for x in args.schedules.split(",") if x])
+        print(f"wrote {path}")
+    if args.tables:
+        with open(args.quality) as f:
+            text = "### Quality\n\n" + quality_table(json.load(f)) + "\n"
+        if speed is not None:
+            text += "\n### Speed (frames/s)\n\n" + speed_table(speed) + "\n"
+        with open(args.tables, "w") as f:
+            f.write(text)
+        print(f"wrote {args.tables}")
     return 0
 
 
