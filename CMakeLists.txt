@@ -17,6 +17,7 @@ find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the outputs in manifest.jsonl
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 # .npz archives (SMPL-X body files, motion exports): zip and deflate come from libzip.
 find_package(PkgConfig REQUIRED)
@@ -142,10 +143,11 @@ set_source_files_properties(runtime/cpu_backend.cpp runtime/cpu_inr_ops.cpp PROP
 
 add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/weights_commands.cpp
   cli/device_json.cpp cli/body_command.cpp cli/object_command.cpp cli/generate_command.cpp
-  cli/generate_request.cpp cli/option_reader.cpp cli/upsample_command.cpp cli/backend_choice.cpp)
+  cli/generate_request.cpp cli/option_reader.cpp cli/upsample_command.cpp cli/backend_choice.cpp
+  cli/run_manifest.cpp)
 set_target_properties(toho_cli PROPERTIES OUTPUT_NAME toho)
 target_include_directories(toho_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(toho_cli PRIVATE toho nlohmann_json::nlohmann_json)
+target_link_libraries(toho_cli PRIVATE toho nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_compile_options(toho_cli PRIVATE ${TOHO_WARNINGS})
 target_compile_definitions(toho_cli PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
 

@@ -8,12 +8,14 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "cli/backend_choice.hpp"
 #include "cli/commands.hpp"
 #include "cli/generate_request.hpp"
 #include "cli/option_reader.hpp"
+#include "cli/run_manifest.hpp"
 #include "toho/motion_export.hpp"
 #include "toho/toho.hpp"
 
@@ -47,21 +49,28 @@ const char* const kGenerateHelp =
     "  --seed N              latent seed (default 0)\n"
     "  --temperature T       scales the latents (default 1)\n"
     "  --variations N        N motions per request, each from its own latent stream\n"
-    "  --requests FILE.jsonl one request per line (keys as the flags: task, object, object_scale, object_translation, ...)\n"
+    "  --requests FILE.jsonl one request per line; its keys override the flags: id (default: the 0-based line\n"
+    "                        number; latents are keyed by seed, id and variation), task, object, object_scale,\n"
+    "                        object_translation, object_rotation, support, betas, start_pose, start_translation,\n"
+    "                        seed, variations, variation, fps, frames, duration, approach_tau, manipulation_tau,\n"
+    "                        approach_duration, manipulation_duration (a .json export's \"request\" is such a line)\n"
     "  --backend B           vulkan, cpu or auto (default: auto, a GPU if there is one, else cpu)\n"
     "  --device SELECTOR     Vulkan device index or name substring\n"
     "  --out DIR             output directory (default: toho-out)\n"
     "  --format LIST         any of glb,npz,json (default: all three)\n"
     "  --force               overwrite existing outputs\n"
+    "  --name TEMPLATE       output names from {id}, {variation}, {task}, {seed} (default request_{id}, and\n"
+    "                        _v{variation} with --variations)\n"
+    "  --shard K/N           only the requests whose id % N == K (docs/BATCH.md)\n"
+    "  --resume              skip requests OUT/manifest.jsonl records as written (files present, same SHA-256)\n"
     "  --quiet               no progress line;  --json  print a JSON summary on stdout\n";
 
 namespace {
 
-const char* const kDefaultSegmentSeconds = "3.15";
-
 struct Flags {
-  std::string model, body, gender, requests_file, backend = "auto", device, out = "toho-out";
-  bool glb = true, npz = true, json = true, force = false, quiet = false, json_summary = false;
+  std::string model, body, gender, requests_file, backend = "auto", device, out = "toho-out", name_template;
+  bool glb = true, npz = true, json = true, force = false, quiet = false, json_summary = false, resume = false;
+  uint64_t shard = 0, shards = 1;  // --shard K/N: the requests whose id % N == K
   float temperature = 1.0f;
   RequestDefaults defaults;
 };
@@ -164,6 +173,15 @@ Flags parse_flags(const std::vector<std::string>& args) {
         else if (item == "json") f.json = true;
         else throw UsageError(flag + ": unknown format '" + item + "' (glb, npz, json)");
       }
+    } else if (r.is("--name")) {
+      f.name_template = r.value();
+    } else if (r.is("--shard")) {
+      const auto [k, n] = split_two(r.value(), '/');
+      f.shard = parse_count(k, flag, kMaxRequestId);
+      f.shards = parse_count(n, flag, kMaxRequestId);
+      if (f.shards == 0 || f.shard >= f.shards) throw UsageError(flag + " K/N needs 0 <= K < N, not '" + k + "/" + n + "'");
+    } else if (r.is("--resume")) {
+      f.resume = true;
     } else if (r.is("--force")) {
       f.force = true;
     } else if (r.is("--quiet")) {
@@ -174,30 +192,30 @@ Flags parse_flags(const std::vector<std::string>& args) {
       r.unknown();
     }
   }
-  // Schedules: --tau wins; else --frames / --duration at --fps; else each segment lasts as long
-  // as the default model's training segments (64 frames at 20 fps), sampled at --fps.
-  if (!frames && !duration && !tau) duration = kDefaultSegmentSeconds;
+  // Schedules, resolved per request after its line's keys (resolve_segment): --tau wins; else
+  // --frames and/or --duration at --fps; else 3.15 s per segment at --fps.
+  RequestDefaults::Segment* segments[2] = {&f.defaults.approach, &f.defaults.manipulation};
   if (frames) {
     const auto [a, m] = split_two(*frames, ',');
-    for (const auto& n : {a, m}) parse_count(n, "toho generate: --frames", max_tau_frames);
-    f.defaults.approach_tau = a, f.defaults.manipulation_tau = m;
+    const std::string parts[2] = {a, m};
+    for (int k = 0; k < 2; ++k) {
+      const uint64_t n = parse_count(parts[k], "toho generate: --frames", max_tau_frames);
+      if (n == 0) throw UsageError("toho generate: --frames must be at least 1");
+      segments[k]->frames = static_cast<uint32_t>(n);
+    }
   }
   if (duration) {
     const auto [a, m] = split_two(*duration, ',');
-    const double da = parse_floats(a, "toho generate: --duration", 1, 1)[0];
-    const double dm = parse_floats(m, "toho generate: --duration", 1, 1)[0];
-    if (!(da > 0) || !(dm > 0)) throw UsageError("toho generate: --duration must be > 0 seconds");
-    f.defaults.approach_duration = da, f.defaults.manipulation_duration = dm;
-    if (!frames) {
-      std::ostringstream sa, sm;
-      sa << "duration:" << da << "@" << f.defaults.fps;
-      sm << "duration:" << dm << "@" << f.defaults.fps;
-      f.defaults.approach_tau = sa.str(), f.defaults.manipulation_tau = sm.str();
+    const std::string parts[2] = {a, m};
+    for (int k = 0; k < 2; ++k) {
+      const double d = parse_floats(parts[k], "toho generate: --duration", 1, 1)[0];
+      if (!(d > 0)) throw UsageError("toho generate: --duration must be > 0 seconds");
+      segments[k]->duration = d;
     }
   }
   if (tau) {
     const auto [a, m] = split_two(*tau, ';');
-    f.defaults.approach_tau = a, f.defaults.manipulation_tau = m;
+    segments[0]->tau = a, segments[1]->tau = m;
   }
   return f;
 }
@@ -220,86 +238,120 @@ int generate_command(const std::vector<std::string>& args) {
     if (!f.gender.empty()) loaded.gender = f.gender;
   }
   const BodyModel& body = f.body.empty() ? procedural_body() : loaded;
-  const std::vector<CliRequest> requests = build_requests(f.defaults, f.requests_file, model.manifest, body);
+  std::vector<CliRequest> all = build_requests(f.defaults, f.requests_file, model.manifest, body);
+  if (!f.name_template.empty()) apply_name_template(f.name_template, all);
+  check_unique_names(all);
 
-  // Outputs: refuse to overwrite before any work is done.
+  // This shard's requests, less those a resumed run finished.
   std::vector<std::string> formats;
   if (f.glb) formats.push_back("glb");
   if (f.npz) formats.push_back("npz");
   if (f.json) formats.push_back("json");
   std::filesystem::create_directories(f.out);
+  const RunManifest manifest(f.out);
+  const std::set<std::string> done = f.resume ? manifest.completed() : std::set<std::string>();
+  std::vector<CliRequest> requests;
+  size_t skipped = 0;
+  for (auto& r : all) {
+    if (r.id % f.shards != f.shard) continue;
+    if (done.count(r.name) != 0) {
+      ++skipped;
+      continue;
+    }
+    requests.push_back(std::move(r));
+  }
+  all.clear();
+  // Outputs: refuse to overwrite before any work is done (a resumed run redoes unfinished ones).
   for (const auto& r : requests) {
     for (const auto& ext : formats) {
-      refuse_overwrite("toho generate", std::filesystem::path(f.out) / (r.name + "." + ext), f.force);
+      refuse_overwrite("toho generate", std::filesystem::path(f.out) / (r.name + "." + ext), f.force || f.resume);
     }
   }
 
   ChosenBackend chosen = choose_backend(f.backend, f.device);
   Backend* backend = chosen.backend.get();
-  const std::string& backend_note = chosen.note;
-  if (!f.quiet && !f.json_summary) std::cerr << "toho generate: " << backend_note << "\n";
+  const bool log = !f.quiet && !f.json_summary;
+  if (log) std::cerr << "toho generate: " << chosen.note << "\n";
+  if (log && (f.shards > 1 || f.resume)) {
+    std::cerr << "toho generate: " << requests.size() << " requests to run"
+              << (f.shards > 1 ? " in shard " + std::to_string(f.shard) + "/" + std::to_string(f.shards) : "")
+              << (f.resume ? ", " + std::to_string(skipped) + " already written" : "") << "\n";
+  }
 
   const Generator generator(*backend, model, body);
   std::vector<GenerateRequest> batch;
   for (const auto& r : requests) batch.push_back(r.request);
   GenerateOptions options;
   options.temperature = f.temperature;
-  const bool progress = !f.quiet && !f.json_summary && ::isatty(STDERR_FILENO);
+  const bool progress = log && ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
-  if (progress) {
-    options.on_chunk_done = [&](size_t done, size_t total, uint64_t frames) {
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const double left = done > 0 ? seconds * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
-      std::fprintf(stderr, "\rtoho generate: %zu/%zu requests, %.0f frames/s, %.0f s left   ", done, total,
-                   static_cast<double>(frames) / std::max(seconds, 1e-9), left);
-      std::fflush(stderr);
-    };
-  }
-  GenerateStats stats;
-  const std::vector<GeneratedMotion> motions = generator.generate(batch, options, &stats);
-  if (progress) std::fprintf(stderr, "\n");
-
   nlohmann::json summary = {{"model", {{"name", model_info.name}, {"embedded", model_info.embedded}, {"provenance", model_info.provenance}}},
-                             {"backend", backend->name()},
-                             {"seconds", stats.seconds},
-                             {"outputs", nlohmann::json::array()}};
-  int failed = 0;
-  for (size_t i = 0; i < requests.size(); ++i) {
-    const GeneratedMotion& g = motions[i];
-    nlohmann::json entry = {{"name", requests[i].name}, {"frames", g.frames}};
+                            {"backend", backend->name()},
+                            {"outputs", nlohmann::json::array()}};
+  if (f.resume) summary["skipped"] = skipped;
+  std::vector<nlohmann::json> entries(requests.size());
+  size_t written = 0, failed = 0;
+  double write_seconds = 0;  // writing and hashing the files, all requests
+  uint64_t frames = 0;
+  // Each motion is written as soon as its chunk is read back, while the next chunk runs; a
+  // request that fails (its checks, or an export) is recorded and the others go on.
+  options.on_motion = [&](size_t i, GeneratedMotion&& g) {
+    const auto request_start = std::chrono::steady_clock::now();
+    const CliRequest& r = requests[i];
+    nlohmann::json entry = {{"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"frames", g.frames}};
     for (const auto& w : g.warnings) {
       entry["warnings"].push_back(w);
       if (!f.json_summary) std::cerr << "toho generate: warning: " << w << "\n";
     }
-    if (!g.error.empty()) {
+    std::vector<std::filesystem::path> paths;
+    try {
+      if (!g.error.empty()) throw Error(g.error);
+      const MotionExportInput input{&g, &body, r.request.betas, r.request.object.get(), r.name, model_info, r.support,
+                                    {&r.request, r.understood}};
+      for (const auto& ext : formats) {
+        const auto path = std::filesystem::path(f.out) / (r.name + "." + ext);
+        if (ext == "glb") write_glb(path, input);
+        if (ext == "npz") write_amass_npz(path, input, r.fps);
+        if (ext == "json") write_motion_json(path, input, r.fps, r.understood);
+        paths.push_back(path);
+        entry["files"].push_back(path.string());
+        entry["sha256"][path.filename().string()] = file_sha256(path);
+        if (!f.json_summary && !f.quiet) std::cout << "wrote " << path.string() << "\n";
+      }
+      ++written;
+      frames += g.frames;
+    } catch (const Error& e) {
+      // Nothing half-made is left: the request's files written so far go too.
+      for (const auto& path : paths) std::filesystem::remove(path);
+      entry.erase("files");
+      entry.erase("sha256");
+      entry["error"] = e.what();
       ++failed;
-      entry["error"] = g.error;
-      if (!f.json_summary) std::cerr << "toho generate: error: " << g.error << "\n";
-      summary["outputs"].push_back(entry);
-      continue;
+      if (!f.json_summary) std::cerr << "toho generate: error: " << e.what() << "\n";
     }
-    const MotionExportInput input{&g,
-                                  &body,
-                                  requests[i].request.betas,
-                                  requests[i].request.object.get(),
-                                  requests[i].name,
-                                  model_info,
-                                  requests[i].support,
-                                  {&requests[i].request, requests[i].understood}};
-    for (const auto& ext : formats) {
-      const auto path = std::filesystem::path(f.out) / (requests[i].name + "." + ext);
-      if (ext == "glb") write_glb(path, input);
-      if (ext == "npz") write_amass_npz(path, input, requests[i].fps);
-      if (ext == "json") write_motion_json(path, input, requests[i].fps, requests[i].understood);
-      entry["files"].push_back(path.string());
-      if (!f.json_summary && !f.quiet) std::cout << "wrote " << path.string() << "\n";
+    entry["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - request_start).count();
+    write_seconds += entry["seconds"].get<double>();
+    manifest.append(entry);
+    entries[i] = std::move(entry);
+    if (progress) {
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const size_t handled = written + failed;
+      const double left = seconds * static_cast<double>(requests.size() - handled) / static_cast<double>(handled);
+      std::fprintf(stderr, "\rtoho generate: %zu/%zu requests written, %.0f frames/s, %.0f s left   ", handled,
+                   requests.size(), static_cast<double>(frames) / std::max(seconds, 1e-9), left);
+      std::fflush(stderr);
     }
-    summary["outputs"].push_back(entry);
-  }
+  };
+  GenerateStats stats;
+  generator.generate(batch, options, &stats);
+  if (progress) std::fprintf(stderr, "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary["seconds"] = seconds;
+  summary["write_seconds"] = write_seconds;
+  for (auto& e : entries) summary["outputs"].push_back(std::move(e));
   if (f.json_summary) std::cout << summary.dump(2) << "\n";
-  if (!f.json_summary && !f.quiet) {
-    std::cout << "toho generate: " << requests.size() - failed << " of " << requests.size() << " requests in "
-              << stats.seconds << " s\n";
+  if (log) {
+    std::cout << "toho generate: " << written << " of " << requests.size() << " requests in " << seconds << " s\n";
   }
   return failed > 0 ? 1 : 0;
 }

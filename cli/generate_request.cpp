@@ -1,5 +1,6 @@
 #include "cli/generate_request.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,28 +14,6 @@ namespace toho::cli {
 namespace {
 
 using nlohmann::json;
-
-std::vector<float> tau_and_duration(const std::string& spec, std::optional<double> duration, double fps,
-                                    double& seconds, const std::string& what) {
-  std::vector<float> tau;
-  try {
-    tau = parse_tau_spec(spec);
-  } catch (const Error& e) {
-    throw UsageError(what + ": " + e.what());
-  }
-  // The time a segment lasts: given, or its frames at the frame rate (duration:S@F says both).
-  if (duration) {
-    seconds = *duration;
-  } else if (spec.rfind("duration:", 0) == 0) {
-    seconds = static_cast<double>(tau.size() - 1) / fps;
-    const auto at = spec.find('@');
-    if (at != std::string::npos) seconds = static_cast<double>(tau.size() - 1) / std::stod(spec.substr(at + 1));
-  } else {
-    seconds = static_cast<double>(std::max<size_t>(tau.size(), 2) - 1) / fps;
-  }
-  if (!(seconds > 0) || !std::isfinite(seconds)) throw UsageError(what + ": the duration must be > 0 seconds");
-  return tau;
-}
 
 }  // namespace
 
@@ -72,6 +51,67 @@ void read_array(const json& value, const std::string& where, std::array<T, N>& o
 }
 
 }  // namespace
+
+namespace {
+
+// The shortest text that reads back as the same value ("3.15", not 3.1499999999999999).
+template <typename T>
+std::string shortest(T value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+// A float as the JSON number of its shortest text (-0.15, not -0.15000000596046448): read back
+// as a float it is the same float.
+double echo(float value) {
+  const std::string text = shortest(value);
+  double out = value;
+  std::from_chars(text.data(), text.data() + text.size(), out);
+  return out;
+}
+template <size_t N>
+std::vector<double> echo(const std::array<float, N>& values) {
+  std::vector<double> out;
+  for (float v : values) out.push_back(echo(v));
+  return out;
+}
+
+}  // namespace
+
+ResolvedSegment resolve_segment(const RequestDefaults::Segment& segment, double fps, const std::string& what) {
+  constexpr double kDefaultSeconds = 3.15;  // the default model's training segments
+  ResolvedSegment r;
+  std::ostringstream spec;
+  try {
+    if (segment.tau) {
+      r.tau = parse_tau_spec(*segment.tau);
+      r.spec = *segment.tau;
+      // Its time: given, else what duration:S@F says, else its frames at fps.
+      r.seconds = static_cast<double>(std::max<size_t>(r.tau.size(), 2) - 1) / fps;
+      const auto at = segment.tau->find('@');
+      if (segment.tau->rfind("duration:", 0) == 0 && at != std::string::npos) {
+        r.seconds = static_cast<double>(r.tau.size() - 1) / std::stod(segment.tau->substr(at + 1));
+      }
+    } else if (segment.frames) {
+      r.tau = tau_uniform(*segment.frames);
+      spec << "uniform:" << *segment.frames;
+      r.spec = spec.str();
+      r.seconds = static_cast<double>(std::max<uint32_t>(*segment.frames, 2) - 1) / fps;
+    } else {
+      const double seconds = segment.duration.value_or(kDefaultSeconds);
+      r.tau = tau_from_duration(seconds, fps);
+      spec << "duration:" << shortest(seconds) << "@" << shortest(fps);
+      r.spec = spec.str();
+      r.seconds = seconds;
+    }
+  } catch (const Error& e) {
+    throw UsageError(what + ": " + e.what());
+  }
+  if (segment.duration) r.seconds = *segment.duration;
+  if (!(r.seconds > 0) || !std::isfinite(r.seconds)) throw UsageError(what + ": the duration must be > 0 seconds");
+  return r;
+}
 
 std::vector<float> parse_floats(const std::string& text, const std::string& flag, size_t min_count, size_t max_count) {
   std::vector<float> values;
@@ -222,6 +262,54 @@ std::array<float, 3> GroundContact::translation(const std::array<float, kBodySha
   return {0.0f, -lowest, 0.0f};
 }
 
+void apply_name_template(const std::string& name_template, std::vector<CliRequest>& requests) {
+  for (auto& r : requests) {
+    std::string name;
+    for (size_t i = 0; i < name_template.size(); ++i) {
+      if (name_template[i] != '{') {
+        if (name_template[i] == '}') throw UsageError("toho generate: --name '" + name_template + "': a '}' without '{'");
+        name += name_template[i];
+        continue;
+      }
+      const size_t close = name_template.find('}', i);
+      if (close == std::string::npos) throw UsageError("toho generate: --name '" + name_template + "': a '{' without '}'");
+      const std::string field = name_template.substr(i + 1, close - i - 1);
+      if (field == "id") {
+        name += std::to_string(r.id);
+      } else if (field == "variation") {
+        name += std::to_string(r.variation);
+      } else if (field == "task") {
+        name += r.request.task;
+      } else if (field == "seed") {
+        name += std::to_string(r.request.seed);
+      } else {
+        throw UsageError("toho generate: --name '" + name_template + "': {" + field +
+                         "} is not one of {id}, {variation}, {task}, {seed}");
+      }
+      i = close;
+    }
+    if (name.empty() || name.front() == '.' || name.find_first_of("/\\") != std::string::npos ||
+        name.find('\0') != std::string::npos) {
+      throw UsageError("toho generate: --name '" + name_template + "' gives '" + name +
+                       "', not a file name (empty, a leading '.', or a '/')");
+    }
+    r.name = std::move(name);
+  }
+}
+
+void check_unique_names(const std::vector<CliRequest>& requests) {
+  std::map<std::string, const CliRequest*> seen;
+  for (const auto& r : requests) {
+    const auto [it, fresh] = seen.emplace(r.name, &r);
+    if (!fresh) {
+      throw UsageError("toho generate: requests " + std::to_string(it->second->id) + " (variation " +
+                       std::to_string(it->second->variation) + ") and " + std::to_string(r.id) + " (variation " +
+                       std::to_string(r.variation) + ") would both be written as '" + r.name +
+                       "': give each line its own id, or a --name with {id} and {variation}");
+    }
+  }
+}
+
 std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const std::string& jsonl_path,
                                        const ModelManifest& manifest, const BodyModel& body) {
   std::vector<std::pair<RequestDefaults, std::string>> specs;  // (settings, where)
@@ -242,6 +330,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
       }
       if (!j.is_object()) throw UsageError(where + ": each line is one JSON object");
       RequestDefaults s = defaults;
+      s.id = number - 1;  // the 0-based line number, unless the line says otherwise
       for (const auto& [key, value] : j.items()) {
         const std::string at = where + ": '" + key + "'";
         auto text = [&] {
@@ -283,25 +372,52 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
         } else if (key == "seed") {
           if (!value.is_number_unsigned()) throw UsageError(at + " must be a non-negative integer");
           s.seed = value.get<uint64_t>();
+        } else if (key == "id") {
+          if (!value.is_number_unsigned() || value.get<uint64_t>() > kMaxRequestId) {
+            throw UsageError(at + " must be an integer in [0, " + std::to_string(kMaxRequestId) + "]");
+          }
+          s.id = value.get<uint64_t>();
         } else if (key == "variations") {
           if (!value.is_number_unsigned() || value.get<uint64_t>() == 0 || value.get<uint64_t>() > 10000) {
             throw UsageError(at + " must be an integer in [1, 10000]");
           }
           s.variations = value.get<uint32_t>();
-        } else if (key == "approach_tau") {
-          s.approach_tau = text();
-        } else if (key == "manipulation_tau") {
-          s.manipulation_tau = text();
+        } else if (key == "variation") {
+          if (!value.is_number_unsigned() || value.get<uint64_t>() >= 10000) {
+            throw UsageError(at + " must be an integer in [0, 10000)");
+          }
+          s.variation = value.get<uint32_t>();
+        } else if (key == "approach_tau" || key == "manipulation_tau") {
+          (key == "approach_tau" ? s.approach : s.manipulation).tau = text();
+        } else if (key == "frames") {
+          // N, or [N, M] for the approach and the manipulation: as --frames.
+          const json both = value.is_array() ? value : json::array({value, value});
+          if (both.size() != 2) throw UsageError(at + " must be a frame count or a list of two");
+          for (int k = 0; k < 2; ++k) {
+            if (!both[k].is_number_unsigned() || both[k].get<uint64_t>() == 0 || both[k].get<uint64_t>() > max_tau_frames) {
+              throw UsageError(at + " must hold frame counts in [1, " + std::to_string(max_tau_frames) + "], not " +
+                               value.dump());
+            }
+            (k == 0 ? s.approach : s.manipulation).frames = both[k].get<uint32_t>();
+            (k == 0 ? s.approach : s.manipulation).tau.reset();
+          }
+        } else if (key == "duration") {
+          const json both = value.is_array() ? value : json::array({value, value});
+          if (both.size() != 2) throw UsageError(at + " must be seconds or a list of two");
+          for (int k = 0; k < 2; ++k) {
+            if (!both[k].is_number() || !(both[k].get<double>() > 0) || !std::isfinite(both[k].get<double>())) {
+              throw UsageError(at + " must hold durations > 0 seconds, not " + value.dump());
+            }
+            (k == 0 ? s.approach : s.manipulation).duration = both[k].get<double>();
+          }
         } else if (key == "fps") {
           s.fps = number_of();
         } else if (key == "approach_duration") {
-          s.approach_duration = number_of();
+          s.approach.duration = number_of();
         } else if (key == "manipulation_duration") {
-          s.manipulation_duration = number_of();
+          s.manipulation.duration = number_of();
         } else {
-          throw UsageError(at + " is not a request key (task, object, object_translation, object_rotation, betas, "
-                                "start_pose, start_translation, seed, variations, approach_tau, manipulation_tau, fps, "
-                                "approach_duration, manipulation_duration, support)");
+          throw UsageError(at + " is not a request key (" + std::string(kRequestKeys) + ")");
         }
       }
       specs.emplace_back(std::move(s), where);
@@ -333,33 +449,41 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
       throw Error(where + ": start pose: " + e.what());
     }
     q.seed = s.seed;
-    q.approach.tau = tau_and_duration(s.approach_tau, s.approach_duration, s.fps, q.approach.duration_seconds, where + ": approach");
-    q.manipulation.tau = tau_and_duration(s.manipulation_tau, s.manipulation_duration, s.fps, q.manipulation.duration_seconds,
-                                          where + ": manipulation");
+    const ResolvedSegment a = resolve_segment(s.approach, s.fps, where + ": approach");
+    const ResolvedSegment m = resolve_segment(s.manipulation, s.fps, where + ": manipulation");
+    q.approach.tau = a.tau, q.approach.duration_seconds = a.seconds;
+    q.manipulation.tau = m.tau, q.manipulation.duration_seconds = m.seconds;
     base.fps = s.fps;
     if (s.support) base.support = support_under(*q.object, q.object_rotation, q.object_translation);
-    json understood = {{"task", q.task},
+    const uint64_t id = s.id.value_or(0);
+    base.id = id;
+    // The echo: the request in the reader's own keys, so that a line made of it (the .json
+    // export's "request") gives the same motion bit for bit.
+    json understood = {{"id", id},
+                       {"task", q.task},
                        {"object", s.object},
-                       {"object_scale", s.object_scale},
-                       {"object_translation", s.object_translation},
-                       {"object_rotation_axis_angle", s.object_axis_angle},
-                       {"betas", s.betas},
-                       {"start_translation", q.start_translation},
-                       {"start_on_ground", !s.start_translation.has_value()},
+                       {"object_scale", echo(s.object_scale)},
+                       {"object_translation", echo(s.object_translation)},
+                       {"object_rotation", echo(s.object_axis_angle)},
+                       {"support", s.support ? "auto" : "none"},
+                       {"betas", echo(s.betas)},
                        {"start_pose", s.start_pose_source},
+                       {"start_translation", echo(q.start_translation)},
                        {"seed", s.seed},
-                       {"approach", {{"tau", s.approach_tau}, {"frames", q.approach.tau.size()}, {"seconds", q.approach.duration_seconds}}},
-                       {"manipulation",
-                        {{"tau", s.manipulation_tau}, {"frames", q.manipulation.tau.size()}, {"seconds", q.manipulation.duration_seconds}}},
+                       {"variations", s.variations},
                        {"fps", s.fps},
-                       {"support", s.support ? "auto" : "none"}};
-    for (uint32_t v = 0; v < s.variations; ++v) {
+                       {"approach_tau", a.spec},
+                       {"approach_duration", a.seconds},
+                       {"manipulation_tau", m.spec},
+                       {"manipulation_duration", m.seconds}};
+    const uint32_t first = s.variation.value_or(0), count = s.variation ? 1 : s.variations;
+    for (uint32_t v = first; v < first + count; ++v) {
       CliRequest r = base;
-      r.request.stream = static_cast<int64_t>(out.size());
-      r.name = "request_" + std::to_string(i) + (s.variations > 1 ? "_v" + std::to_string(v) : "");
+      r.variation = v;
+      r.request.stream = latent_stream(id, v);
+      r.name = "request_" + std::to_string(id) + (s.variations > 1 || v > 0 ? "_v" + std::to_string(v) : "");
       json u = understood;
       u["variation"] = v;
-      u["stream"] = r.request.stream;
       r.understood = u.dump();
       out.push_back(std::move(r));
     }

@@ -10,8 +10,17 @@
 
 namespace toho::cli {
 
+// Every key a requests line may hold (and the .json export's "request" echoes), for the
+// help and the unknown-key message.
+inline constexpr const char* kRequestKeys =
+    "id, task, object, object_scale, object_translation, object_rotation, support, betas, start_pose, "
+    "start_translation, seed, variations, variation, fps, frames, duration, approach_tau, manipulation_tau, "
+    "approach_duration, manipulation_duration";
+
 struct CliRequest {
   GenerateRequest request;
+  uint64_t id = 0;         // RequestDefaults::id, resolved
+  uint32_t variation = 0;
   std::string name;        // output file stem
   double fps = 30.0;       // the npz's mocap_frame_rate
   std::string understood;  // the request as understood, as JSON
@@ -41,11 +50,38 @@ struct RequestDefaults {
   // vertex at y = 0, for the request's body, betas and start pose; ground_translation).
   std::optional<std::array<float, 3>> start_translation;
   uint64_t seed = 0;
+  // The request's identity (docs/BATCH.md): latents are keyed by (seed, id, variation), never by
+  // the position in a batch. id: the "id" key, else the 0-based line number in the requests
+  // file (0 from the flags alone).
+  std::optional<uint64_t> id;
   uint32_t variations = 1;
-  std::string approach_tau = "64", manipulation_tau = "64";  // tau specs
+  std::optional<uint32_t> variation;  // "variation": only this one of the request's variations
+  // Each segment's schedule as given, the same from flags and keys (resolve_segment): a τ spec
+  // wins; else frames and/or a duration at fps; else 3.15 s (the training segments) at fps.
+  struct Segment {
+    std::optional<std::string> tau;
+    std::optional<uint32_t> frames;
+    std::optional<double> duration;
+  };
+  Segment approach, manipulation;
   double fps = 30.0;
-  std::optional<double> approach_duration, manipulation_duration;  // seconds; default from frames and fps
 };
+
+// The latent stream of a request's variation: the id in the low 32 bits of Philox's stream, the
+// variation in the high ones (ids below 2^32).
+inline int64_t latent_stream(uint64_t id, uint32_t variation) {
+  return static_cast<int64_t>(id | (uint64_t{variation} << 32));
+}
+inline constexpr uint64_t kMaxRequestId = 0xffffffffull;
+
+// A segment's τ and duration from its settings at `fps`, and the τ spec that says both (the
+// echo: a spec given, "uniform:N", or "duration:S@F"). Errors name `what`.
+struct ResolvedSegment {
+  std::vector<float> tau;
+  double seconds = 0;
+  std::string spec;
+};
+ResolvedSegment resolve_segment(const RequestDefaults::Segment& segment, double fps, const std::string& what);
 
 // --object and "object": a built-in name (mug, ...) or a mesh / point-cloud file, scaled.
 std::shared_ptr<const ObjectShape> load_object_source(const std::string& source, float scale);
@@ -75,6 +111,12 @@ class GroundContact {
   const BodyModel& body_;
   std::unique_ptr<Impl> impl_;  // made on first use
 };
+
+// --name: each request's output stem from a template of {id}, {variation}, {task} and {seed}
+// (other braces are an error naming the template). The names must be usable file names.
+void apply_name_template(const std::string& name_template, std::vector<CliRequest>& requests);
+// Two requests with one name would overwrite each other's files: an error naming both ids.
+void check_unique_names(const std::vector<CliRequest>& requests);
 
 // The requests of one run: from the defaults alone, or one per line of `jsonl_path` (each
 // line's keys override the defaults); every request repeated `variations` times with its own

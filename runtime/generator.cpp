@@ -534,11 +534,22 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
   // assembled on the host while the device runs chunk k.
   std::optional<Impl::Pending> pending;
   size_t collected = 0;
+  if (options.on_motion) {
+    for (size_t i = 0; i < requests.size(); ++i) {
+      if (!out[i].error.empty()) options.on_motion(i, std::move(out[i]));
+    }
+  }
   auto collect = [&](const Impl::Pending& p) {
     impl_->collect_chunk(p, requests, out, profile);
     for (const Prepared& r : p.chunk) frames_done += out[r.index].frames;
     collected += p.chunk.size();
     if (options.on_chunk_done) options.on_chunk_done(collected, ready.size(), frames_done);
+    if (options.on_motion) {
+      for (const Prepared& r : p.chunk) {
+        options.on_motion(r.index, std::move(out[r.index]));
+        out[r.index] = GeneratedMotion();
+      }
+    }
   };
   // Requests with keyframes skip stages 1 and 2: they form chunks of their own, after the others.
   const auto keyed = std::stable_partition(ready.begin(), ready.end(), [](const Prepared& p) { return p.keyframes == nullptr; });

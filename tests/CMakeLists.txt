@@ -178,7 +178,7 @@ add_test(NAME cli.generate_requests_file
   COMMAND ${cli} generate --backend cpu --requests ${PROJECT_SOURCE_DIR}/tests/cli/requests.jsonl --out generate_jsonl
           --force --json --model ${CMAKE_CURRENT_BINARY_DIR}/cli_model.safetensors
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(cli.generate_requests_file PROPERTIES PASS_REGULAR_EXPRESSION "request_1_v1.glb.*request_2.json"
+set_tests_properties(cli.generate_requests_file PROPERTIES PASS_REGULAR_EXPRESSION "request_1_v1.glb.*request_3.json"
   FIXTURES_REQUIRED cli_model)
 add_test(NAME cli.make_model COMMAND ${cli} init-weights --preset demo --seed 2 --force --out cli_model.safetensors
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -195,6 +195,28 @@ add_test(NAME cli.generate_bad_tau COMMAND ${cli} generate --tau "dense-start:20
 set_tests_properties(cli.generate_bad_tau PROPERTIES PASS_REGULAR_EXPRESSION "approach: .*dense-start:20")
 add_test(NAME cli.generate_missing_object COMMAND ${cli} generate --backend cpu --object /no/such/mesh.obj)
 set_tests_properties(cli.generate_missing_object PROPERTIES PASS_REGULAR_EXPRESSION "/no/such/mesh.obj")
+# Batch generation (docs/BATCH.md): the same bytes in every way of running a request, shards,
+# --resume, names.
+foreach(backend cpu vulkan)
+  add_test(NAME cli.batch_same_bytes_${backend}
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/batch_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/batch_${backend} ${backend})
+  set_tests_properties(cli.batch_same_bytes_${backend} PROPERTIES ENVIRONMENT "TOHO_VALIDATION=1"
+    PASS_REGULAR_EXPRESSION "batch checks passed" FAIL_REGULAR_EXPRESSION "validation (warning|error)")
+endforeach()
+add_test(NAME cli.generate_bad_shard COMMAND ${cli} generate --shard 3/3)
+set_tests_properties(cli.generate_bad_shard PROPERTIES PASS_REGULAR_EXPRESSION "--shard K/N needs 0 <= K < N, not '3/3'")
+add_test(NAME cli.generate_names_collide
+  COMMAND ${cli} generate --backend cpu --variations 2 --name "motion_{id}" --out names_collide --force)
+set_tests_properties(cli.generate_names_collide PROPERTIES
+  PASS_REGULAR_EXPRESSION "requests 0 \\(variation 0\\) and 0 \\(variation 1\\) would both be written as 'motion_0'")
+add_test(NAME cli.generate_bad_name COMMAND ${cli} generate --name "{line}")
+set_tests_properties(cli.generate_bad_name PROPERTIES PASS_REGULAR_EXPRESSION "\\{line\\} is not one of")
+add_test(NAME cli.generate_unknown_request_key
+  COMMAND sh -c "printf '{\"stream\": 3}\\n' > unknown_key.jsonl && ${cli} generate --backend cpu --requests unknown_key.jsonl"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.generate_unknown_request_key PROPERTIES
+  PASS_REGULAR_EXPRESSION "unknown_key.jsonl:1: 'stream' is not a request key \\(id, task,")
+
 # toho upsample's refusals (its bit-identical output is checked in generate_checks.sh).
 add_test(NAME cli.upsample_no_source
   COMMAND sh -c "${cli} body --npz upsample_body.npz --force > /dev/null && ${cli} upsample upsample_body.npz --fps 60 --out upsample_x.npz"

@@ -183,6 +183,12 @@ void NpzWriter::commit() {
     if (zip_set_file_compression(zip, static_cast<zip_uint64_t>(index), method, 0) != 0) {
       abandon("array '" + member.name + "'");
     }
+    // A fixed time (1980-01-01 00:00, the zip format's epoch; as numpy's savez writes it), not
+    // the clock's: the same arrays give the same bytes.
+    constexpr zip_uint16_t kDosTime = 0, kDosDate = (0 << 9) | (1 << 5) | 1;
+    if (zip_file_set_dostime(zip, static_cast<zip_uint64_t>(index), kDosTime, kDosDate, 0) != 0) {
+      abandon("array '" + member.name + "'");
+    }
   }
   if (zip_close(zip) != 0) abandon("closing the archive");
   std::error_code error;

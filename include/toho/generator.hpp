@@ -62,6 +62,8 @@ struct GenerateRequest {
   std::optional<MotionKeyframes> keyframes;
 };
 
+struct GeneratedMotion;
+
 struct GenerateOptions {
   float temperature = 1.0f;          // scales every latent z
   uint32_t max_chunk_requests = 0;   // 0: as many as fit the backend's limits
@@ -70,6 +72,11 @@ struct GenerateOptions {
   bool profile_stages = false;
   // Called after each chunk with the requests done, of how many, and the frames made so far.
   std::function<void(size_t done, size_t total, uint64_t frames)> on_chunk_done;
+  // Streaming: called once per request with its motion moved out, as soon as its chunk is read
+  // back (requests that failed their checks first); generate() then returns empty motions, and
+  // memory stays bounded by a chunk whatever the number of requests. The next chunk is already
+  // running on the device meanwhile, so the callback's work (writing files) overlaps it.
+  std::function<void(size_t index, GeneratedMotion&& motion)> on_motion;
 };
 
 // One request's motion, per frame, in the world frame. The touch frame, shared by the two

@@ -41,8 +41,9 @@ d = json.load(open(sys.argv[1]))
 assert d["frames"] == 43, d["frames"]
 assert d["model"]["embedded"] is True and d["model"]["name"].endswith(".safetensors"), d["model"]
 r = d["request"]
-assert r["start_pose"] == "stand" and r["start_on_ground"] is True, r
-assert 0.5 < r["start_translation"][1] < 1.5, r["start_translation"]
+assert r["start_pose"] == "stand" and r["id"] == 0 and r["variation"] == 0, r
+t = r["start_translation"]
+assert t[0] == 0 and t[2] == 0 and 0.5 < t[1] < 1.5, t
 assert [round(v, 5) for v in r["object_translation"]] == [-0.15, 0.92, 1.6], r["object_translation"]
 PY
 status=0

@@ -18,7 +18,6 @@ d = json.load(open(sys.argv[1]))
 r = d["request"]
 lowest = min(float(line.split()[2]) for line in open(sys.argv[2]) if line.startswith("v "))
 assert r["start_pose"] == sys.argv[3], r["start_pose"]
-assert r["start_on_ground"] is True, r
 t = r["start_translation"]
 assert t[0] == 0 and t[2] == 0 and abs(t[1] + lowest) < 1e-5, (t, lowest)
 assert d["model"]["embedded"] is True and d["model"]["name"].endswith(".safetensors"), d["model"]
@@ -33,8 +32,8 @@ done
 /usr/bin/python3 - "$work/no_t/request_0.json" "$work/t/request_0.json" <<'PY'
 import json, sys
 no_t, t = (json.load(open(p))["request"] for p in sys.argv[1:])
-assert no_t["start_pose"].endswith("no_t.json") and no_t["start_on_ground"] is True, no_t
-assert no_t["start_translation"][1] > 0.5, no_t
-assert t["start_on_ground"] is False and t["start_translation"] == [0.5, 1.25, -1.0], t
+t0 = no_t["start_translation"]
+assert no_t["start_pose"].endswith("no_t.json") and t0[0] == 0 and t0[2] == 0 and t0[1] > 0.5, no_t
+assert t["start_translation"] == [0.5, 1.25, -1.0], t
 PY
 echo "start pose checks passed"
