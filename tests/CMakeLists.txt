@@ -335,3 +335,19 @@ add_test(NAME quality.default_model_gate
 set_tests_properties(quality.default_model_gate quality.default_model_gate_enforced PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS quality)
 set_tests_properties(quality.metrics PROPERTIES LABELS quality)
+
+# The cluster files (docs/BATCH.md). deploy.k8s_manifest validates the Kubernetes Indexed Job
+# against the Kubernetes schema (npm's kubernetes-models; skipped without the registry).
+# deploy.slurm_array runs the Slurm array job on a one-node cluster it starts and stops
+# (Debian's slurm-wlm and munge, installed when missing; root), kills a task mid-run,
+# resubmits, and compares the union with a one-process run byte for byte. Opt-in: it installs
+# packages and runs daemons.
+option(TOHO_SLURM_TEST "Run deploy/slurm's array job on a one-node Slurm cluster in ctest" OFF)
+add_test(NAME deploy.k8s_manifest
+  COMMAND sh -c "scripts/install-k8s-validator.sh && node tests/deploy/validate_k8s.js deploy/k8s/toho-indexed-job.yaml"
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME deploy.slurm_array
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/deploy/slurm_array_check.sh ${cli} ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/slurm_array ${TOHO_SLURM_TEST})
+set_tests_properties(deploy.k8s_manifest deploy.slurm_array PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(deploy.slurm_array PROPERTIES PASS_REGULAR_EXPRESSION "slurm array checks passed" TIMEOUT 600)
