@@ -9,7 +9,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(TOHO_NATIVE "Compile for this machine's instruction set (-march=native)" ON)
+# Off by default: the binaries run on any x86-64 node of a cluster, and every node then gives
+# the same bytes (docs/BATCH.md, "Portable binaries"). ON is up to 1.5x faster on the cpu
+# backend's INR here, for a machine that runs its own build.
+option(TOHO_NATIVE "Compile for this machine's instruction set (-march=native)" OFF)
 option(TOHO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TOHO_BUILD_BENCH "Build the benchmarks" ON)
 

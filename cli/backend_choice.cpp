@@ -1,6 +1,15 @@
 #include "cli/backend_choice.hpp"
 
+#include "cli/commands.hpp"
+
 namespace toho::cli {
+
+const std::string& checked_backend_kind(const std::string& kind, const std::string& flag) {
+  if (kind != "vulkan" && kind != "cpu" && kind != "auto") {
+    throw UsageError(flag + " must be vulkan, cpu or auto, not '" + kind + "'");
+  }
+  return kind;
+}
 
 ChosenBackend choose_backend(const std::string& kind, const std::string& device_selector) {
   ChosenBackend c;

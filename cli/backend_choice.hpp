@@ -13,6 +13,9 @@ struct ChosenBackend {
   std::string note;                  // which one and why, for the command's log
 };
 
+// --backend's value checked: vulkan, cpu or auto; else a UsageError naming `flag`.
+const std::string& checked_backend_kind(const std::string& kind, const std::string& flag);
+
 // auto takes a GPU if there is one, else the cpu backend (Eigen beats lavapipe on a CPU);
 // vulkan insists (its errors propagate); cpu never opens Vulkan.
 ChosenBackend choose_backend(const std::string& kind, const std::string& device_selector);

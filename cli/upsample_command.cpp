@@ -69,10 +69,7 @@ Flags parse_flags(const std::vector<std::string>& args) {
     } else if (r.is("--object")) {
       f.object = r.value();
     } else if (r.is("--backend")) {
-      f.backend = r.value();
-      if (f.backend != "vulkan" && f.backend != "cpu" && f.backend != "auto") {
-        throw UsageError(flag + " must be vulkan, cpu or auto, not '" + f.backend + "'");
-      }
+      f.backend = checked_backend_kind(r.value(), flag);
     } else if (r.is("--device")) {
       f.device = r.value();
     } else if (r.is("--force")) {

@@ -300,18 +300,6 @@ class Row:
 # the run
 # ----------------------------------------------------------------------------------------------
 
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    import platform
-    return platform.processor() or platform.machine()
-
-
 TABLE_COLUMNS = (("joint_error_mean_cm", "err cm", ".3f"), ("joint_error_p95_cm", "p95 cm", ".3f"),
                  ("rotation_error_deg", "rot deg", ".2f"), ("accel", "accel", ".2f"), ("accel_ratio", "acc/gt", ".3f"),
                  ("accel_error", "|a-a_gt|", ".2f"), ("foot_skating", "skate", ".3f"),
@@ -351,6 +339,7 @@ def main(argv=None):
 
     import torch
     import evaluate as E
+    from bench_inbetween import cpu_model
     from toho_train.body import load_body
     from toho_train.dataset_io import load_sequences
     torch.set_num_threads(min(2, torch.get_num_threads()))
@@ -373,7 +362,7 @@ def main(argv=None):
     work = args.workdir or tempfile.mkdtemp(prefix="toho-upsample-")
     os.makedirs(work, exist_ok=True)
     report = {"command": " ".join([os.path.relpath(sys.argv[0], REPO_DIR)] + (argv if argv is not None else sys.argv[1:])),
-              "cpu": cpu_name(), "toho": toho, "model": model or "embedded default", "data": args.data,
+              "cpu": cpu_model(), "toho": toho, "model": model or "embedded default", "data": args.data,
               "data_source": str(data["source"]), "body": args.body, "seed": args.seed, "base_rates": base_rates,
               "segment_seconds": E.GATE_SECONDS, "methods": methods, "notes": []}
     try:
@@ -457,12 +446,7 @@ def main(argv=None):
     print(f"wall time {report['seconds']:.1f} s (engine {sum(engine_seconds.values()):.1f} s, metrics "
           f"{report['metrics_seconds']:.1f} s)")
     if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        tmp = args.json + ".tmp"
-        with open(tmp, "w") as f:
-            json.dump(report, f, indent=1)
-        os.replace(tmp, args.json)
-        print(f"wrote {args.json}")
+        E.write_json(args.json, report)
     return 0
 
 
