@@ -36,10 +36,51 @@ json nested(std::span<const float> values, std::span<const uint64_t> dims) {
   return out;
 }
 
-json per_frame(std::span<const float> values, uint64_t frames, std::vector<uint64_t> inner = {}) {
-  inner.insert(inner.begin(), frames);
-  return nested(values, inner);
-}
+// The per-frame arrays are most of the file (about 70,000 numbers for 191 frames): written
+// straight into the text with to_chars, not built as a JSON tree and dumped (22 ms a motion).
+class FramesWriter {
+ public:
+  explicit FramesWriter(std::string& out) : out_(out) {}
+  // "key":[frames][inner...] of values, after the previous field.
+  void field(const char* key, std::span<const float> values, uint64_t frames, std::vector<uint64_t> inner = {}) {
+    begin(key);
+    inner.insert(inner.begin(), frames);
+    nested(values, inner);
+  }
+  void field(const char* key, std::span<const uint8_t> values) {
+    begin(key);
+    out_ += '[';
+    for (size_t i = 0; i < values.size(); ++i) {
+      if (i > 0) out_ += ',';
+      out_ += static_cast<char>('0' + values[i] % 10);  // segments are 0 or 1
+    }
+    out_ += ']';
+  }
+
+ private:
+  void begin(const char* key) {
+    out_ += first_ ? "\"" : ",\"";
+    first_ = false;
+    out_ += key;
+    out_ += "\":";
+  }
+  void nested(std::span<const float> values, std::span<const uint64_t> dims) {
+    if (dims.empty()) {
+      char text[32];
+      out_.append(text, std::to_chars(text, text + sizeof text, values[0]).ptr);  // the shortest float text
+      return;
+    }
+    out_ += '[';
+    const uint64_t step = values.size() / dims[0];
+    for (uint64_t i = 0; i < dims[0]; ++i) {
+      if (i > 0) out_ += ',';
+      nested(values.subspan(i * step, step), dims.subspan(1));
+    }
+    out_ += ']';
+  }
+  std::string& out_;
+  bool first_ = true;
+};
 
 json parse_request(std::string_view request_json) {
   if (request_json.empty()) return nullptr;
@@ -93,26 +134,27 @@ void write_motion_json(const std::filesystem::path& path, const MotionExportInpu
   document["final_object_pose"] = {{"translation", nested(m.final_object_translation, std::vector<uint64_t>{3})},
                                    {"rotation", nested(m.final_object_rotation, std::vector<uint64_t>{3, 3})}};
 
-  json data;
-  data["time"] = per_frame(m.time, n);
-  data["tau"] = per_frame(m.tau, n);
-  data["segment"] = m.segment;
-  data["translation"] = per_frame(m.translation, n, {3});
-  data["axis_angle"] = per_frame(m.axis_angle, n, {kBodyJoints, 3});
-  data["joints"] = per_frame(m.joints, n, {kBodyJoints, 3});
-  data["object_translation"] = per_frame(m.object_translation, n, {3});
-  data["object_rotation"] = per_frame(m.object_rotation, n, {3, 3});
-  if (!m.contacts.empty()) {
-    const uint64_t contacts = m.contacts.size() / n;
-    data["contacts"] = per_frame(m.contacts, n, {contacts});
-    // The contact head's markers, in MODEL-SPEC section 5 order (kFixedMarkerNames after the hand's six).
-    if (contacts == 8) {
-      document["contact_names"] = std::vector<std::string>(kFixedMarkerNames.begin() + 6, kFixedMarkerNames.end());
-    }
+  const uint64_t contacts = m.contacts.empty() ? 0 : m.contacts.size() / n;
+  // The contact head's markers, in MODEL-SPEC section 5 order (kFixedMarkerNames after the hand's six).
+  if (contacts == 8) {
+    document["contact_names"] = std::vector<std::string>(kFixedMarkerNames.begin() + 6, kFixedMarkerNames.end());
   }
-  document["frames_data"] = std::move(data);
-
-  const std::string text = document.dump() + "\n";
+  // The document, then "frames_data" spliced in as its last key.
+  std::string text = document.dump();
+  text.pop_back();  // its closing brace
+  text.reserve(text.size() + n * 3000);
+  text += ",\"frames_data\":{";
+  FramesWriter data(text);
+  data.field("time", m.time, n);
+  data.field("tau", m.tau, n);
+  data.field("segment", m.segment);
+  data.field("translation", m.translation, n, {3});
+  data.field("axis_angle", m.axis_angle, n, {kBodyJoints, 3});
+  data.field("joints", m.joints, n, {kBodyJoints, 3});
+  data.field("object_translation", m.object_translation, n, {3});
+  data.field("object_rotation", m.object_rotation, n, {3, 3});
+  if (contacts > 0) data.field("contacts", m.contacts, n, {contacts});
+  text += "}}\n";
   weights::write_file_atomically(path.string(), std::as_bytes(std::span(text.data(), text.size())));
 }
 
