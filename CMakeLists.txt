@@ -100,6 +100,7 @@ add_library(toho
   weights_format/model_file.cpp
   weights_format/init_weights.cpp
   weights_format/model_fingerprint.cpp
+  weights_format/bounded_json.cpp
   weights_format/default_model.cpp
   weights_format/npy.cpp
   weights_format/npz_reader.cpp

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "weights_format/bounded_json.hpp"
 
 namespace toho::cli {
 namespace {
@@ -40,7 +41,7 @@ template <typename T, size_t N>
 void read_array(const json& value, const std::string& where, std::array<T, N>& out, size_t min_count = N) {
   if (!value.is_array() || value.size() < min_count || value.size() > N) {
     throw UsageError(where + " must be a list of " + (min_count == N ? std::to_string(N) : "up to " + std::to_string(N)) +
-                     " numbers, not " + value.dump());
+                     " numbers, not " + weights::json_excerpt(value));
   }
   for (size_t i = 0; i < value.size(); ++i) {
     if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
@@ -190,12 +191,8 @@ void load_start_pose(const std::string& spec, RequestDefaults& settings) {
   } else {
     std::ifstream in(path);
     if (!in) throw Error(path + ": cannot open the start pose file");
-    json j;
-    try {
-      j = json::parse(in);
-    } catch (const json::parse_error& e) {
-      throw Error(path + ": not valid JSON: " + e.what());
-    }
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const json j = weights::parse_bounded_json(text, path);
     if (j.contains("translation")) read_array(j["translation"], path + ": 'translation'", settings.start_translation.emplace());
     if (j.contains("pose_6d")) {
       std::array<float, 330> six{};
@@ -324,9 +321,9 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
       const std::string where = jsonl_path + ":" + std::to_string(number);
       json j;
       try {
-        j = json::parse(line);
-      } catch (const json::parse_error& e) {
-        throw UsageError(where + ": not valid JSON: " + e.what());
+        j = weights::parse_bounded_json(line, where);
+      } catch (const Error& e) {
+        throw UsageError(e.what());
       }
       if (!j.is_object()) throw UsageError(where + ": each line is one JSON object");
       RequestDefaults s = defaults;
@@ -347,12 +344,12 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           s.object = text();
         } else if (key == "object_scale") {
           if (!value.is_number() || !is_object_scale(value.get<double>())) {
-            throw UsageError(at + " must be a positive finite number, not " + value.dump());
+            throw UsageError(at + " must be a positive finite number, not " + weights::json_excerpt(value));
           }
           s.object_scale = value.get<float>();
         } else if (key == "support") {
           const std::string mode = text();
-          if (mode != "auto" && mode != "none") throw UsageError(at + " must be \"auto\" or \"none\", not " + value.dump());
+          if (mode != "auto" && mode != "none") throw UsageError(at + " must be \"auto\" or \"none\", not " + weights::json_excerpt(value));
           s.support = mode == "auto";
         } else if (key == "object_translation") {
           read_array(value, at, s.object_translation);
@@ -396,7 +393,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           for (int k = 0; k < 2; ++k) {
             if (!both[k].is_number_unsigned() || both[k].get<uint64_t>() == 0 || both[k].get<uint64_t>() > max_tau_frames) {
               throw UsageError(at + " must hold frame counts in [1, " + std::to_string(max_tau_frames) + "], not " +
-                               value.dump());
+                               weights::json_excerpt(value));
             }
             (k == 0 ? s.approach : s.manipulation).frames = both[k].get<uint32_t>();
             (k == 0 ? s.approach : s.manipulation).tau.reset();
@@ -406,7 +403,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           if (both.size() != 2) throw UsageError(at + " must be seconds or a list of two");
           for (int k = 0; k < 2; ++k) {
             if (!both[k].is_number() || !(both[k].get<double>() > 0) || !std::isfinite(both[k].get<double>())) {
-              throw UsageError(at + " must hold durations > 0 seconds, not " + value.dump());
+              throw UsageError(at + " must hold durations > 0 seconds, not " + weights::json_excerpt(value));
             }
             (k == 0 ? s.approach : s.manipulation).duration = both[k].get<double>();
           }

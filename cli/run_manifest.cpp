@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "toho/error.hpp"
+#include "weights_format/bounded_json.hpp"
 
 namespace toho::cli {
 
@@ -52,7 +53,12 @@ std::set<std::string> RunManifest::completed() const {
   std::set<std::string> done;
   std::ifstream in(path_);
   for (std::string line; std::getline(in, line);) {
-    const nlohmann::json e = nlohmann::json::parse(line, nullptr, false);
+    nlohmann::json e;
+    try {
+      e = weights::parse_bounded_json(line, path_.string());
+    } catch (const Error&) {
+      continue;  // a torn last line, from a kill: its request is redone
+    }
     if (!e.is_object() || !e.contains("name") || !e["name"].is_string() || e.contains("error")) continue;
     if (!e.contains("sha256") || !e["sha256"].is_object()) continue;
     bool whole = !e["sha256"].empty();

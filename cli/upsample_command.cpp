@@ -12,6 +12,7 @@
 #include "cli/commands.hpp"
 #include "cli/generate_request.hpp"
 #include "cli/option_reader.hpp"
+#include "weights_format/bounded_json.hpp"
 #include "toho/toho.hpp"
 
 namespace toho::cli {
@@ -101,7 +102,7 @@ struct SceneObject {
 SceneObject scene_object(const Flags& f, const MotionSourceFile& s) {
   SceneObject o;
   if (!s.request_json.empty()) {
-    const nlohmann::json request = nlohmann::json::parse(s.request_json, nullptr, false);
+    const nlohmann::json request = weights::parse_bounded_json(s.request_json, f.input + ": source_request");
     if (request.is_object()) {
       if (request.contains("object") && request["object"].is_string()) o.source = request["object"];
       if (request.contains("object_scale") && request["object_scale"].is_number()) o.scale = request["object_scale"];
@@ -173,8 +174,9 @@ int upsample_command(const std::vector<std::string>& args) {
   const GeneratedMotion& g = motions[0];
   if (!g.error.empty()) throw Error("toho upsample: " + f.input + ": " + g.error);
 
-  nlohmann::json request = source.request_json.empty() ? nlohmann::json::object()
-                                                       : nlohmann::json::parse(source.request_json, nullptr, false);
+  nlohmann::json request = source.request_json.empty()
+                               ? nlohmann::json::object()
+                               : weights::parse_bounded_json(source.request_json, f.input + ": source_request");
   if (!request.is_object()) request = nlohmann::json::object();
   request["upsampled"] = {{"from", f.input}, {"frames_before", source.frames}, {"frames", g.frames}};
   if (f.fps > 0) request["upsampled"]["fps"] = f.fps;

@@ -73,6 +73,7 @@ if(TOHO_CLANGXX)
     ${PROJECT_SOURCE_DIR}/weights_format/safetensors_reader.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/safetensors_writer.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/manifest.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/bounded_json.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/schema.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/model_file.cpp)
   set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/safetensors_fuzz)
@@ -216,6 +217,24 @@ add_test(NAME cli.generate_unknown_request_key
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli.generate_unknown_request_key PROPERTIES
   PASS_REGULAR_EXPRESSION "unknown_key.jsonl:1: 'stream' is not a request key \\(id, task,")
+
+# Requests lines that once crashed or slipped through (docs/USAGE.md): deep nesting (a stack
+# overflow in nlohmann's serializer, exit 139), a number out of range, bytes after the value.
+add_test(NAME cli.generate_deep_request_line
+  COMMAND /usr/bin/python3 -c "import subprocess, sys; open('deep.jsonl', 'w').write('{\"betas\": ' + '[' * 100000 + ']' * 100000 + '}\\n'); r = subprocess.run([sys.argv[1], 'generate', '--backend', 'cpu', '--requests', 'deep.jsonl', '--out', 'deep_out'], capture_output=True, text=True); print(r.returncode, r.stderr); sys.exit(0 if r.returncode == 2 else 1)" ${cli}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.generate_deep_request_line PROPERTIES
+  PASS_REGULAR_EXPRESSION "deep.jsonl:1: JSON nested deeper than 64 levels")
+add_test(NAME cli.generate_request_number_overflow
+  COMMAND sh -c "printf '{\"seed\": 1e999}\\n' > overflow.jsonl && ${cli} generate --backend cpu --requests overflow.jsonl --out overflow_out"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.generate_request_number_overflow PROPERTIES
+  PASS_REGULAR_EXPRESSION "overflow.jsonl:1: not valid JSON: .*number overflow parsing '1e999'")
+add_test(NAME cli.generate_request_trailing_bytes
+  COMMAND sh -c "printf '{\"seed\": 1} x\\n' > trailing.jsonl && ${cli} generate --backend cpu --requests trailing.jsonl --out trailing_out"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.generate_request_trailing_bytes PROPERTIES
+  PASS_REGULAR_EXPRESSION "trailing.jsonl:1: not valid JSON: .*expected end of input")
 
 # toho upsample's refusals (its bit-identical output is checked in generate_checks.sh).
 add_test(NAME cli.upsample_no_source

@@ -6,6 +6,7 @@
 
 #include "toho/error.hpp"
 #include "toho/model.hpp"
+#include "weights_format/bounded_json.hpp"
 
 namespace toho {
 namespace {
@@ -23,7 +24,7 @@ const json& member(const json& object, const std::string& path, const char* key)
 uint32_t positive(const json& object, const std::string& path, const char* key, uint32_t limit = 1u << 20) {
   const json& value = member(object, path, key);
   if (!value.is_number_unsigned() || value.get<uint64_t>() == 0 || value.get<uint64_t>() > limit) {
-    fail(path + key + " must be an integer in 1.." + std::to_string(limit) + ", found " + value.dump());
+    fail(path + key + " must be an integer in 1.." + std::to_string(limit) + ", found " + weights::json_excerpt(value));
   }
   return value.get<uint32_t>();
 }
@@ -31,7 +32,7 @@ uint32_t positive(const json& object, const std::string& path, const char* key, 
 double positive_real(const json& object, const std::string& path, const char* key, double limit) {
   const json& value = member(object, path, key);
   if (!value.is_number() || !(value.get<double>() > 0.0) || value.get<double>() > limit) {
-    fail(path + key + " must be a number in (0, " + json(limit).dump() + "], found " + value.dump());
+    fail(path + key + " must be a number in (0, " + json(limit).dump() + "], found " + weights::json_excerpt(value));
   }
   return value.get<double>();
 }
@@ -48,7 +49,7 @@ std::vector<std::string> names(const json& root, const char* key) {
   std::vector<std::string> out;
   for (const auto& name : value) {
     if (!name.is_string() || name.get_ref<const std::string&>().empty()) {
-      fail(std::string(key) + " entry " + name.dump() + " is not a non-empty string");
+      fail(std::string(key) + " entry " + weights::json_excerpt(name) + " is not a non-empty string");
     }
     out.push_back(name.get<std::string>());
   }
@@ -63,7 +64,7 @@ std::string envelope_keys() {
 
 // "envelope": every key optional, each [min, max], two finite numbers with min <= max.
 ModelEnvelope read_envelope(const json& value) {
-  if (!value.is_object()) fail("envelope must be an object, found " + value.dump());
+  if (!value.is_object()) fail("envelope must be an object, found " + weights::json_excerpt(value));
   ModelEnvelope envelope;
   for (auto it = value.begin(); it != value.end(); ++it) {
     // Not a structured binding: clang before 16 cannot capture one in the lambda.
@@ -74,10 +75,10 @@ ModelEnvelope read_envelope(const json& value) {
     if (field == std::end(kEnvelopeFields)) fail("envelope." + key + " is not an envelope key (" + envelope_keys() + ")");
     const std::string expected = "envelope." + key + " must be [min, max], two finite numbers with min <= max, found ";
     if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number()) {
-      fail(expected + range.dump());
+      fail(expected + weights::json_excerpt(range));
     }
     const EnvelopeRange r{range[0].get<double>(), range[1].get<double>()};
-    if (!std::isfinite(r.min) || !std::isfinite(r.max) || r.min > r.max) fail(expected + range.dump());
+    if (!std::isfinite(r.min) || !std::isfinite(r.max) || r.min > r.max) fail(expected + weights::json_excerpt(range));
     envelope.*(field->range) = r;
   }
   return envelope;
@@ -113,18 +114,13 @@ uint64_t ModelManifest::connector_size() const {
 }
 
 ModelManifest ModelManifest::from_json(std::string_view text) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {
-    fail(std::string("not valid JSON: ") + e.what());
-  }
+  const json root = weights::parse_bounded_json(text, "manifest");
   if (!root.is_object()) fail("not a JSON object");
   ModelManifest m;
   const json& format = member(root, "", "format");
-  if (format != "toho-weights") fail("format must be \"toho-weights\", found " + format.dump());
+  if (format != "toho-weights") fail("format must be \"toho-weights\", found " + weights::json_excerpt(format));
   const json& version = member(root, "", "version");
-  if (version != 1) fail("version " + version.dump() + " is not supported (this engine reads version 1)");
+  if (version != 1) fail("version " + weights::json_excerpt(version) + " is not supported (this engine reads version 1)");
   const json& provenance = member(root, "", "provenance");
   if (!provenance.is_string()) fail("provenance must be a string");
   m.provenance = provenance.get<std::string>();
@@ -136,7 +132,7 @@ ModelManifest ModelManifest::from_json(std::string_view text) {
   if (distinct.count("touch")) fail("tasks must not contain \"touch\" (it is the first goal task)");
   std::vector<std::string> expected_goal{"touch"};
   expected_goal.insert(expected_goal.end(), m.tasks.begin(), m.tasks.end());
-  if (m.goal_tasks != expected_goal) fail("goal_tasks must be [\"touch\"] followed by tasks, found " + member(root, "", "goal_tasks").dump());
+  if (m.goal_tasks != expected_goal) fail("goal_tasks must be [\"touch\"] followed by tasks, found " + weights::json_excerpt(member(root, "", "goal_tasks")));
 
   const json& body = section(root, "body");
   m.joints = positive(body, "body.", "joints", 1024);
@@ -159,7 +155,7 @@ ModelManifest ModelManifest::from_json(std::string_view text) {
   m.fmm_rank = positive(inbetween, "inbetween.", "rank", 4096);
   m.time_frequencies = positive(inbetween, "inbetween.", "time_frequencies", 30);
   const json& contact = member(inbetween, "inbetween.", "contact_head");
-  if (!contact.is_boolean()) fail("inbetween.contact_head must be true or false, found " + contact.dump());
+  if (!contact.is_boolean()) fail("inbetween.contact_head must be true or false, found " + weights::json_excerpt(contact));
   m.contact_head = contact.get<bool>();
   m.contact_markers = positive(inbetween, "inbetween.", "contact_markers", 1024);
   m.blend_tau = positive_real(inbetween, "inbetween.", "blend_tau", 0.5);

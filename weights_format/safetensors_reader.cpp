@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "toho/error.hpp"
+#include "weights_format/bounded_json.hpp"
 #include "weights_format/safetensors.hpp"
 
 namespace toho::weights {
@@ -108,12 +109,7 @@ SafetensorsLayout parse_safetensors(std::span<const std::byte> file, const std::
   }
   const auto* text = reinterpret_cast<const char*>(file.data() + 8);
   DuplicateKeyCheck duplicates;
-  json header;
-  try {
-    header = json::parse(text, text + header_bytes, std::ref(duplicates));
-  } catch (const json::exception& e) {
-    fail(source, std::string("header is not valid JSON: ") + e.what());
-  }
+  const json header = parse_bounded_json(std::string_view(text, header_bytes), source + ": header", std::ref(duplicates));
   if (!duplicates.duplicate.empty()) fail(source, "header names '" + duplicates.duplicate + "' twice");
   if (!header.is_object()) fail(source, "header is not a JSON object");
 

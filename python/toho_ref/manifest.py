@@ -8,6 +8,8 @@ import math
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Tuple
 
+from .bounded_json import check_json_text
+
 FORMAT = "toho-weights"
 VERSION = 1
 METADATA_KEY = "toho"  # __metadata__ key holding the manifest JSON string
@@ -62,6 +64,7 @@ class Manifest:
     @classmethod
     def from_json(cls, text: str) -> "Manifest":
         try:
+            check_json_text(text)
             data = json.loads(text)
         except ValueError as e:
             _fail(f"not valid JSON: {e}")

@@ -18,6 +18,8 @@ from typing import Dict, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
+from .bounded_json import check_json_text
+
 # Same limit as the C++ reader (weights_format/safetensors.hpp: 100 << 20).
 MAX_HEADER_BYTES = 100 << 20
 
@@ -129,12 +131,13 @@ def parse_header(blob: bytes, source: str = "<bytes>"):
     except UnicodeDecodeError as e:
         fail(f"header is not valid UTF-8: {e}")
     try:
+        check_json_text(text)
         header = json.loads(text, object_pairs_hook=_pairs_rejecting_duplicates,
                             parse_constant=_reject_constant)
     except _DuplicateKey as e:
         fail(f"header names '{e.key}' twice")
     except ValueError as e:
-        fail(f"header is not valid JSON: {e}")
+        fail(f"header: not valid JSON: {e}")
     if not isinstance(header, dict):
         fail("header is not a JSON object")
 

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "weights_format/bounded_json.hpp"
 #include "toho/body.hpp"
 #include "toho/error.hpp"
 
@@ -59,7 +60,7 @@ uint32_t ball_of_foot(const BodyModel& body, uint32_t heel, uint32_t toe) {
 
 uint32_t vertex_field(const nlohmann::json& value, const std::string& where, uint32_t vertex_count) {
   if (!value.is_number_integer() || value.get<int64_t>() < 0 || value.get<int64_t>() >= int64_t{vertex_count}) {
-    throw Error(where + " must be a vertex index in [0, " + std::to_string(vertex_count) + "), not " + value.dump());
+    throw Error(where + " must be a vertex index in [0, " + std::to_string(vertex_count) + "), not " + weights::json_excerpt(value));
   }
   return value.get<uint32_t>();
 }
@@ -68,7 +69,7 @@ template <size_t N>
 void vertex_list(const nlohmann::json& value, const std::string& where, uint32_t vertex_count,
                  std::array<uint32_t, N>& out) {
   if (!value.is_array() || value.size() != N) {
-    throw Error(where + " must be a list of " + std::to_string(N) + " vertex indices, not " + value.dump());
+    throw Error(where + " must be a list of " + std::to_string(N) + " vertex indices, not " + weights::json_excerpt(value));
   }
   for (size_t i = 0; i < N; ++i) out[i] = vertex_field(value[i], where + "[" + std::to_string(i) + "]", vertex_count);
 }
@@ -102,12 +103,8 @@ MarkerTable load_marker_table(const std::filesystem::path& path, const MarkerTab
   const std::string file = path.string();
   std::ifstream in(path);
   if (!in) throw Error(file + ": cannot open the marker file");
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw Error(file + ": not valid JSON: " + e.what());
-  }
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const nlohmann::json json = weights::parse_bounded_json(text, file);
   if (!json.is_object()) throw Error(file + ": a marker file is a JSON object");
   MarkerTable markers = base;
   for (const auto& [key, value] : json.items()) {

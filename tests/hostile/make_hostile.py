@@ -30,7 +30,14 @@ CASES = {
     "header_past_end": (image(b"{}", header_length=1000), "header length 1000 runs past the end of the file"),
     "header_over_limit": (image(b"{}", header_length=200 << 20), "over the 100 MB limit"),
     "header_length_max": (image(b"{}", header_length=(1 << 64) - 1), "over the 100 MB limit"),
-    "invalid_json": (image(b'{"a": {"dtype": '), "header is not valid JSON"),
+    "invalid_json": (image(b'{"a": {"dtype": '), "header: not valid JSON"),
+    # Bytes after the JSON value: nlohmann stopped at the NUL and took the valid prefix, which
+    # python/toho_ref refuses; both refuse it now.
+    "nul_after_header": (image(b'{"__metadata__": {"a": "b"}}\0garbage'), "header: not valid JSON: a NUL byte at offset 28"),
+    "garbage_after_header": (image(b'{"__metadata__": {"a": "b"}} x'), "header: not valid JSON"),
+    # Deep nesting: refused at parse time, before anything recursive (the serializer of an error
+    # message) could overflow the stack.
+    "deep_nesting": (image(b'{"a": ' + b"[" * 100000 + b"]" * 100000 + b"}"), "nested deeper than 64 levels"),
     "not_an_object": (image(b"[1, 2, 3]"), "header is not a JSON object"),
     "duplicate_names": (
         image(b'{"a": {"dtype": "F32", "shape": [1], "data_offsets": [0, 4]}, '
