@@ -184,7 +184,11 @@ SkinInfluences top_skin_influences(const BodyModel& body, uint32_t count) {
   for (uint32_t v = 0; v < body.vertex_count; ++v) {
     const float* w = body.skin_weights.data() + uint64_t{v} * kBodyJoints;
     std::iota(order.begin(), order.end(), 0u);
-    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return w[a] > w[b]; });
+    // The `count` largest, ties by joint index: the first `count` of a stable sort by weight,
+    // without sorting all 55 (a stable sort per vertex was a tenth of a glTF export's time).
+    const uint32_t take = std::min<uint32_t>(count, kBodyJoints);
+    std::partial_sort(order.begin(), order.begin() + take, order.end(),
+                      [&](uint32_t a, uint32_t b) { return w[a] > w[b] || (w[a] == w[b] && a < b); });
     double kept = 0;
     uint32_t used = 0;
     for (; used < count && w[order[used]] > 0; ++used) kept += w[order[used]];
