@@ -99,16 +99,11 @@ struct SceneObject {
   bool support = true;
 };
 
-SceneObject scene_object(const Flags& f, const MotionSourceFile& s) {
+SceneObject scene_object(const Flags& f, const nlohmann::json& request) {
   SceneObject o;
-  if (!s.request_json.empty()) {
-    const nlohmann::json request = weights::parse_bounded_json(s.request_json, f.input + ": source_request");
-    if (request.is_object()) {
-      if (request.contains("object") && request["object"].is_string()) o.source = request["object"];
-      if (request.contains("object_scale") && request["object_scale"].is_number()) o.scale = request["object_scale"];
-      if (request.contains("support") && request["support"].is_string()) o.support = request["support"] == "auto";
-    }
-  }
+  if (request.contains("object") && request["object"].is_string()) o.source = request["object"];
+  if (request.contains("object_scale") && request["object_scale"].is_number()) o.scale = request["object_scale"];
+  if (request.contains("support") && request["support"].is_string()) o.support = request["support"] == "auto";
   if (!f.object.empty()) {
     o.source = f.object;
   }
@@ -145,7 +140,12 @@ int upsample_command(const std::vector<std::string>& args) {
                      "': pass --body with that SMPL-X file");
   }
   const BodyModel& body = f.body.empty() ? procedural_body() : loaded;
-  const SceneObject object = scene_object(f, source);
+  // The request as toho generate understood it (an object; empty when the file has none), read once.
+  nlohmann::json request = source.request_json.empty()
+                               ? nlohmann::json::object()
+                               : weights::parse_bounded_json(source.request_json, f.input + ": source_request");
+  if (!request.is_object()) request = nlohmann::json::object();
+  const SceneObject object = scene_object(f, request);
 
   GenerateRequest& q = source.request;
   q.object = object.shape;
@@ -174,10 +174,6 @@ int upsample_command(const std::vector<std::string>& args) {
   const GeneratedMotion& g = motions[0];
   if (!g.error.empty()) throw Error("toho upsample: " + f.input + ": " + g.error);
 
-  nlohmann::json request = source.request_json.empty()
-                               ? nlohmann::json::object()
-                               : weights::parse_bounded_json(source.request_json, f.input + ": source_request");
-  if (!request.is_object()) request = nlohmann::json::object();
   request["upsampled"] = {{"from", f.input}, {"frames_before", source.frames}, {"frames", g.frames}};
   if (f.fps > 0) request["upsampled"]["fps"] = f.fps;
   if (!f.tau.empty()) request["upsampled"]["tau"] = f.tau;
