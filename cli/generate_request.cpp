@@ -1,6 +1,5 @@
 #include "cli/generate_request.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +8,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "runtime/shortest_number.hpp"
 #include "weights_format/bounded_json.hpp"
 
 namespace toho::cli {
@@ -55,26 +55,14 @@ void read_array(const json& value, const std::string& where, std::array<T, N>& o
 
 namespace {
 
-// The shortest text that reads back as the same value ("3.15", not 3.1499999999999999).
-template <typename T>
-std::string shortest(T value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
+using runtime::shortest_text;
 
-// A float as the JSON number of its shortest text (-0.15, not -0.15000000596046448): read back
-// as a float it is the same float.
-double echo(float value) {
-  const std::string text = shortest(value);
-  double out = value;
-  std::from_chars(text.data(), text.data() + text.size(), out);
-  return out;
-}
+// The request echo's floats as their shortest text (-0.15, not -0.15000000596046448): read
+// back as floats they are the same floats.
 template <size_t N>
 std::vector<double> echo(const std::array<float, N>& values) {
   std::vector<double> out;
-  for (float v : values) out.push_back(echo(v));
+  for (float v : values) out.push_back(runtime::shortest_double(v));
   return out;
 }
 
@@ -102,7 +90,7 @@ ResolvedSegment resolve_segment(const RequestDefaults::Segment& segment, double 
     } else {
       const double seconds = segment.duration.value_or(kDefaultSeconds);
       r.tau = tau_from_duration(seconds, fps);
-      spec << "duration:" << shortest(seconds) << "@" << shortest(fps);
+      spec << "duration:" << shortest_text(seconds) << "@" << shortest_text(fps);
       r.spec = spec.str();
       r.seconds = seconds;
     }
@@ -459,7 +447,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     json understood = {{"id", id},
                        {"task", q.task},
                        {"object", s.object},
-                       {"object_scale", echo(s.object_scale)},
+                       {"object_scale", runtime::shortest_double(s.object_scale)},
                        {"object_translation", echo(s.object_translation)},
                        {"object_rotation", echo(s.object_axis_angle)},
                        {"support", s.support ? "auto" : "none"},

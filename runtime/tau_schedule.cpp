@@ -7,18 +7,13 @@
 #include <string>
 #include <system_error>
 
+#include "runtime/shortest_number.hpp"
 #include "toho/error.hpp"
 
 namespace toho {
 namespace {
 
-// Shortest text that reads back as the same value: 1.5 stays "1.5", 0.1f stays "0.1".
-template <typename T>
-std::string format_number(T value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
+using runtime::shortest_text;
 
 [[noreturn]] void fail(std::string_view function, const std::string& what) {
   throw Error(std::string(function) + ": " + what);
@@ -35,7 +30,7 @@ void check_frames(uint32_t frames, uint32_t minimum, std::string_view function) 
 
 void check_positive(double value, std::string_view name, std::string_view function) {
   if (!std::isfinite(value) || value <= 0) {
-    fail(function, std::string(name) + " is " + format_number(value) + ", needs a finite value > 0");
+    fail(function, std::string(name) + " is " + shortest_text(value) + ", needs a finite value > 0");
   }
 }
 
@@ -43,7 +38,7 @@ void check_positive(double value, std::string_view name, std::string_view functi
 // an infinite or huge count is an error, not undefined behaviour.
 uint32_t checked_count(double count, std::string_view function, const std::string& from) {
   if (!(count <= max_tau_frames)) {
-    fail(function, from + " gives " + format_number(count) + " frames, over the " + std::to_string(max_tau_frames) +
+    fail(function, from + " gives " + shortest_text(count) + " frames, over the " + std::to_string(max_tau_frames) +
                        " limit");
   }
   return static_cast<uint32_t>(count);
@@ -58,7 +53,7 @@ void check_values(std::span<const T> values, std::string_view what) {
     const T value = values[i];
     const std::string where = std::string(what) + ": value " + std::to_string(i) + " is ";
     if (std::isnan(value)) throw Error(where + "NaN, not a number in [0, 1]");
-    if (value < 0 || value > 1) throw Error(where + format_number(value) + ", outside [0, 1]");
+    if (value < 0 || value > 1) throw Error(where + shortest_text(value) + ", outside [0, 1]");
   }
 }
 
@@ -136,16 +131,16 @@ void check_speed_points(std::span<const SpeedPoint> points, std::string_view fun
   }
   for (size_t i = 0; i < points.size(); ++i) {
     const std::string where = "point " + std::to_string(i);
-    if (!std::isfinite(points[i].tau)) fail(function, where + " has tau " + format_number(points[i].tau));
+    if (!std::isfinite(points[i].tau)) fail(function, where + " has tau " + shortest_text(points[i].tau));
     check_positive(points[i].speed, where + " speed", function);
     if (i > 0 && !(points[i].tau > points[i - 1].tau)) {
-      fail(function, where + " has tau " + format_number(points[i].tau) + ", not above point " +
-                         std::to_string(i - 1) + "'s " + format_number(points[i - 1].tau) +
+      fail(function, where + " has tau " + shortest_text(points[i].tau) + ", not above point " +
+                         std::to_string(i - 1) + "'s " + shortest_text(points[i - 1].tau) +
                          " (tau must be strictly increasing)");
     }
   }
-  if (points.front().tau != 0) fail(function, "the first point's tau is " + format_number(points.front().tau) + ", must be 0");
-  if (points.back().tau != 1) fail(function, "the last point's tau is " + format_number(points.back().tau) + ", must be 1");
+  if (points.front().tau != 0) fail(function, "the first point's tau is " + shortest_text(points.front().tau) + ", must be 0");
+  if (points.back().tau != 1) fail(function, "the last point's tau is " + shortest_text(points.back().tau) + ", must be 1");
 }
 
 // ---- the text form -----------------------------------------------------------------------
@@ -284,7 +279,7 @@ std::vector<float> tau_from_duration(double seconds, double fps) {
   check_positive(seconds, "seconds", function);
   check_positive(fps, "fps", function);
   const double frames = std::round(seconds * fps) + 1;
-  return tau_uniform(checked_count(frames, function, format_number(seconds) + " s at " + format_number(fps) + " fps"));
+  return tau_uniform(checked_count(frames, function, shortest_text(seconds) + " s at " + shortest_text(fps) + " fps"));
 }
 
 std::vector<float> tau_speed(uint32_t base_frames, double speed) {
@@ -293,7 +288,7 @@ std::vector<float> tau_speed(uint32_t base_frames, double speed) {
   check_positive(speed, "speed", function);
   const double frames = std::max(2.0, std::round((base_frames - 1) / speed) + 1);
   return tau_uniform(checked_count(
-      frames, function, "speed " + format_number(speed) + " on " + std::to_string(base_frames) + " base frames"));
+      frames, function, "speed " + shortest_text(speed) + " on " + std::to_string(base_frames) + " base frames"));
 }
 
 std::vector<float> tau_dense_start(uint32_t frames, double ratio) {
@@ -318,7 +313,7 @@ std::vector<float> tau_speed_curve(std::span<const SpeedPoint> points, uint32_t 
   }
   const double total = start_time.back();
   if (!std::isfinite(total) || !(total > 0)) {
-    fail(function, "the time to traverse the curve is " + format_number(total) + "; the speeds are too extreme");
+    fail(function, "the time to traverse the curve is " + shortest_text(total) + "; the speeds are too extreme");
   }
 
   std::vector<double> tau(frames, 0.0);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "runtime/export/export_input.hpp"
+#include "runtime/shortest_number.hpp"
 #include "toho/error.hpp"
 #include "toho/motion_export.hpp"
 #include "weights_format/safetensors.hpp"
@@ -17,15 +18,7 @@ namespace {
 
 using nlohmann::json;
 
-// The shortest decimal that reads back as the same float: 0.1f is written 0.1, not as the
-// double 0.10000000149011612 it widens to.
-json number(float value) {
-  char text[32];
-  const auto printed = std::to_chars(text, text + sizeof text, value);
-  double shortest = value;
-  std::from_chars(text, printed.ptr, shortest);
-  return shortest;
-}
+json number(float value) { return runtime::shortest_double(value); }
 
 // values (rows x (inner... product)) as nested arrays: [rows][dims[0]][dims[1]]...
 json nested(std::span<const float> values, std::span<const uint64_t> dims) {
