@@ -281,12 +281,6 @@ int generate_command(const std::vector<std::string>& args) {
   for (const auto& r : requests) batch.push_back(r.request);
   GenerateOptions options;
   options.temperature = f.temperature;
-  // Chunks of about kChunkFrames frames: each is written while the next generates, and peak
-  // memory (about 10 KB per frame in flight, device and host) does not grow with the requests.
-  constexpr uint64_t kChunkFrames = 16384;
-  uint64_t most_frames = 1;
-  for (const auto& q : batch) most_frames = std::max<uint64_t>(most_frames, q.approach.tau.size() + q.manipulation.tau.size());
-  options.max_chunk_requests = static_cast<uint32_t>(std::clamp<uint64_t>(kChunkFrames / most_frames, 1, 4096));
   const bool progress = log && ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json summary = {{"model", {{"name", model_info.name}, {"embedded", model_info.embedded}, {"provenance", model_info.provenance}}},

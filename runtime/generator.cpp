@@ -527,6 +527,9 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
   }
   uint32_t per_chunk = chunk_capacity(most_frames);
   if (options.max_chunk_requests > 0) per_chunk = std::min(per_chunk, options.max_chunk_requests);
+  if (options.on_motion) {
+    per_chunk = std::min(per_chunk, static_cast<uint32_t>(std::max<uint64_t>(1, kStreamChunkFrames / most_frames)));
+  }
   uint32_t chunks = 0;
   uint64_t frames_done = 0;
   GenerateStats* profile = options.profile_stages && stats != nullptr ? stats : nullptr;

@@ -64,6 +64,10 @@ struct GenerateRequest {
 
 struct GeneratedMotion;
 
+// The frames of one chunk when GenerateOptions::on_motion streams: about 10 KB each are in
+// flight (device and host), so this bounds a streaming run's memory whatever its requests.
+inline constexpr uint64_t kStreamChunkFrames = 16384;
+
 struct GenerateOptions {
   float temperature = 1.0f;          // scales every latent z
   uint32_t max_chunk_requests = 0;   // 0: as many as fit the backend's limits
@@ -76,6 +80,7 @@ struct GenerateOptions {
   // back (requests that failed their checks first); generate() then returns empty motions, and
   // memory stays bounded by a chunk whatever the number of requests. The next chunk is already
   // running on the device meanwhile, so the callback's work (writing files) overlaps it.
+  // Streaming chunks hold at most kStreamChunkFrames frames (at least one request).
   std::function<void(size_t index, GeneratedMotion&& motion)> on_motion;
 };
 
