@@ -19,6 +19,7 @@ option(TOHO_BUILD_BENCH "Build the benchmarks" ON)
 find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(glm REQUIRED)  # host-side small-vector math mirroring GLSL (runtime/refine_math.hpp)
 find_package(OpenMP REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the outputs in manifest.jsonl
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -78,6 +79,9 @@ add_library(toho
   runtime/body_validation.cpp
   runtime/cpu_object_ops.cpp
   runtime/object_validation.cpp
+  runtime/cpu_refine_ops.cpp
+  runtime/refine_validation.cpp
+  runtime/refine_figures.cpp
   runtime/cpu_request_ops.cpp
   runtime/request_validation.cpp
   runtime/host_buffer_pool.cpp
@@ -129,6 +133,7 @@ add_library(toho
   runtime/export/amass_npz.cpp
   runtime/export/motion_source.cpp
   runtime/export/motion_json.cpp
+  runtime/export/refinement_json.cpp
   runtime/export/scene_support.cpp
 )
 add_library(toho::toho ALIAS toho)
@@ -138,7 +143,7 @@ target_include_directories(toho
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(toho
   PUBLIC Vulkan::Vulkan
-  PRIVATE toho_kernels Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::ASSIMP)
+  PRIVATE toho_kernels Eigen3::Eigen glm::glm OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::ASSIMP)
 target_compile_options(toho PRIVATE ${TOHO_WARNINGS} ${TOHO_ARCH_FLAGS})
 target_compile_definitions(toho PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
 # GCC 12 reports `__Y may be used uninitialized` inside its own avx512fintrin.h when Eigen's

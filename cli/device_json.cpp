@@ -20,6 +20,7 @@ nlohmann::json device_json(const DeviceCaps& caps) {
       {"max_workgroup_invocations", caps.max_workgroup_invocations},
       {"max_workgroup_count", caps.max_workgroup_count},
       {"max_push_constants_bytes", caps.max_push_constants_bytes},
+      {"max_storage_buffers_per_stage", caps.max_storage_buffers_per_stage},
       {"min_storage_buffer_offset_alignment", caps.min_storage_buffer_offset_alignment},
       {"max_storage_buffer_range", caps.max_storage_buffer_range},
       {"max_memory_allocation_bytes", caps.max_memory_allocation_bytes},

@@ -17,6 +17,7 @@
 #include "cli/generate_request.hpp"
 #include "cli/option_reader.hpp"
 #include "cli/run_manifest.hpp"
+#include "runtime/export/refinement_json.hpp"
 #include "toho/motion_export.hpp"
 #include "toho/toho.hpp"
 
@@ -49,6 +50,9 @@ const char* const kGenerateHelp =
     "  --tau SPEC[;SPEC]     τ schedules (uniform:N, dense-start:N:Q, dense-end:N:Q, speed:S@N, curve:..., list:..., duration:S@F)\n"
     "  --seed N              latent seed (default 0)\n"
     "  --temperature T       scales the latents (default 1)\n"
+    "  --refine on|off       stage 5 (default on): feet planted and above the floor, the hand on the object and\n"
+    "                        the object rigid in it, carried to stage 1's target (docs/REFINEMENT.md); off: the\n"
+    "                        networks' motion as it is\n"
     "  --variations N        N motions per request, each from its own latent stream\n"
     "  --requests FILE.jsonl one request per line; its keys override the flags: id (default: the 0-based line\n"
     "                        number; latents are keyed by seed, id and variation), task, object, object_scale,\n"
@@ -73,6 +77,7 @@ struct Flags {
   bool glb = true, npz = true, json = true, force = false, quiet = false, json_summary = false, resume = false;
   uint64_t shard = 0, shards = 1;  // --shard K/N: the requests whose id % N == K
   float temperature = 1.0f;
+  bool refine = true;
   RequestDefaults defaults;
 };
 
@@ -147,6 +152,10 @@ Flags parse_flags(const std::vector<std::string>& args) {
       tau = r.value();
     } else if (r.is("--seed")) {
       f.defaults.seed = parse_count(r.value(), flag, ~0ull >> 1);
+    } else if (r.is("--refine")) {
+      const std::string mode = r.value();
+      if (mode != "on" && mode != "off") throw UsageError(flag + " must be on or off, not '" + mode + "'");
+      f.refine = mode == "on";
     } else if (r.is("--temperature")) {
       const auto v = parse_floats(r.value(), flag, 1, 1);
       if (v[0] < 0) throw UsageError(flag + " must be >= 0");
@@ -281,6 +290,7 @@ int generate_command(const std::vector<std::string>& args) {
   for (const auto& r : requests) batch.push_back(r.request);
   GenerateOptions options;
   options.temperature = f.temperature;
+  options.refine = f.refine;
   const bool progress = log && ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
   nlohmann::json summary = {{"model", {{"name", model_info.name}, {"embedded", model_info.embedded}, {"provenance", model_info.provenance}}},
@@ -297,6 +307,7 @@ int generate_command(const std::vector<std::string>& args) {
     const auto request_start = std::chrono::steady_clock::now();
     const CliRequest& r = requests[i];
     nlohmann::json entry = {{"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"frames", g.frames}};
+    if (g.refinement) entry["refinement"] = exports::refinement_json(*g.refinement);
     for (const auto& w : g.warnings) {
       entry["warnings"].push_back(w);
       if (!f.json_summary) std::cerr << "toho generate: warning: " << w << "\n";

@@ -11,7 +11,7 @@ namespace toho::engine {
 namespace {
 
 constexpr uint32_t kSetsPerPool = 256;
-constexpr uint32_t kBuffersPerSet = 8;
+constexpr uint32_t kBuffersPerSet = 16;  // the most any kernel binds (refine_pose: 13)
 
 }  // namespace
 

@@ -99,7 +99,7 @@ Device::Device(const ContextOptions& options) {
   owns_device_ = true;
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
   try {
-    pipelines_ = std::make_unique<PipelineCache>(device_, caps_.max_push_constants_bytes);
+    pipelines_ = std::make_unique<PipelineCache>(device_, caps_.max_push_constants_bytes, caps_.max_storage_buffers_per_stage);
     create_arenas(options);
   } catch (...) {
     pipelines_.reset();
@@ -133,7 +133,7 @@ Device::Device(const ExternalHandles& handles, const ContextOptions& options) {
   }
   // We cannot know which optional features the host enabled on its device.
   caps_.fp16_storage = caps_.fp16_arithmetic = caps_.int8_storage = caps_.int8_arithmetic = false;
-  pipelines_ = std::make_unique<PipelineCache>(device_, caps_.max_push_constants_bytes);
+  pipelines_ = std::make_unique<PipelineCache>(device_, caps_.max_push_constants_bytes, caps_.max_storage_buffers_per_stage);
   create_arenas(options);
 }
 

@@ -77,6 +77,7 @@ DeviceCaps query_device_caps(VkPhysicalDevice physical_device) {
   std::copy(std::begin(basic.limits.maxComputeWorkGroupCount), std::end(basic.limits.maxComputeWorkGroupCount),
             caps.max_workgroup_count.begin());
   caps.max_push_constants_bytes = basic.limits.maxPushConstantsSize;
+  caps.max_storage_buffers_per_stage = basic.limits.maxPerStageDescriptorStorageBuffers;
   caps.min_storage_buffer_offset_alignment = basic.limits.minStorageBufferOffsetAlignment;
   caps.max_storage_buffer_range = basic.limits.maxStorageBufferRange;
   caps.timestamp_period_ns = basic.limits.timestampPeriod;

@@ -7,8 +7,8 @@
 
 namespace toho::engine {
 
-PipelineCache::PipelineCache(VkDevice device, uint32_t max_push_constant_bytes)
-    : device_(device), max_push_constant_bytes_(max_push_constant_bytes) {
+PipelineCache::PipelineCache(VkDevice device, uint32_t max_push_constant_bytes, uint32_t max_storage_buffers)
+    : device_(device), max_push_constant_bytes_(max_push_constant_bytes), max_storage_buffers_(max_storage_buffers) {
   VkPipelineCacheCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
   TOHO_VK_CHECK(vkCreatePipelineCache(device_, &info, nullptr, &cache_));
 }
@@ -68,6 +68,10 @@ const ComputePipeline& PipelineCache::get(const kernels::ShaderCode& shader, Ker
   if (interface.push_constant_bytes > max_push_constant_bytes_) {
     throw Error(std::string("kernel ") + shader.name + " needs " + std::to_string(interface.push_constant_bytes) +
                 " bytes of push constants; the device allows " + std::to_string(max_push_constant_bytes_));
+  }
+  if (interface.storage_buffers > max_storage_buffers_) {
+    throw Error(std::string("kernel ") + shader.name + " binds " + std::to_string(interface.storage_buffers) +
+                " storage buffers; the device allows " + std::to_string(max_storage_buffers_) + " per shader stage");
   }
   std::vector<SpecConstant> sorted(constants.begin(), constants.end());
   std::sort(sorted.begin(), sorted.end(), [](const SpecConstant& a, const SpecConstant& b) { return a.id < b.id; });

@@ -36,7 +36,7 @@ struct ComputePipeline {
 
 class PipelineCache {
  public:
-  PipelineCache(VkDevice device, uint32_t max_push_constant_bytes);
+  PipelineCache(VkDevice device, uint32_t max_push_constant_bytes, uint32_t max_storage_buffers);
   ~PipelineCache();
   PipelineCache(const PipelineCache&) = delete;
   PipelineCache& operator=(const PipelineCache&) = delete;
@@ -53,6 +53,7 @@ class PipelineCache {
 
   VkDevice device_;
   uint32_t max_push_constant_bytes_;
+  uint32_t max_storage_buffers_;
   VkPipelineCache cache_ = VK_NULL_HANDLE;
   std::map<const kernels::ShaderCode*, VkShaderModule> modules_;
   std::map<uint32_t, VkDescriptorSetLayout> set_layouts_;

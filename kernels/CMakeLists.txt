@@ -9,6 +9,8 @@ toho_embed_shaders(toho_kernels SOURCES
   forward_kinematics.comp
   skin_vertices.comp
   object_motion.comp
+  refine_pose.comp
+  attach_object.comp
   bps_encode.comp
   object_placement.comp
   segment_keyframes.comp

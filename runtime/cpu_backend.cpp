@@ -14,6 +14,8 @@
 #include "runtime/cpu_inr_ops.hpp"
 #include "runtime/cpu_object_ops.hpp"
 #include "runtime/object_validation.hpp"
+#include "runtime/cpu_refine_ops.hpp"
+#include "runtime/refine_validation.hpp"
 #include "runtime/cpu_request_ops.hpp"
 #include "runtime/request_validation.hpp"
 #include "runtime/row_stable_gemm.hpp"
@@ -196,6 +198,23 @@ class CpuBackend final : public Backend {
     validate_segment_keyframes(p, o, this, "cpu");
     cpu_segment_keyframes(p, data_of(*o.goal_out), data_of(*o.start), data_of(*o.rest_joints), data_of(*o.x_h),
                           data_of(*o.key_rotations), data_of(*o.key_translations), data_of(*o.frames));
+  }
+
+  void refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o) override {
+    validate_refine_pose(p, o, this, "cpu");
+    const RefinePoseArrays arrays{data_of(*o.joints),        data_of(*o.transforms),   data_of(*o.markers),
+                                  data_of(*o.contacts),      data_of(*o.time),         data_of(*o.touch_objects),
+                                  data_of(*o.sampler_out),
+                                  p.object_points > 0 ? data_of(*o.object_points) : nullptr,
+                                  data_of(*o.rotations),     data_of(*o.translations), data_of(*o.plan),
+                                  data_of(*o.summary)};
+    cpu_refine_pose(p, arrays, threads_);
+  }
+
+  void attach_object(const AttachObjectParams& p, const AttachObjectOperands& o) override {
+    validate_attach_object(p, o, this, "cpu");
+    cpu_attach_object(p, data_of(*o.joints), data_of(*o.transforms), data_of(*o.touch_objects),
+                      data_of(*o.rotations), data_of(*o.translations), threads_);
   }
 
   void segment_to_canonical(const SegmentToCanonicalParams& p, const SegmentToCanonicalOperands& o) override {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "runtime/motion_math.hpp"
+#include "runtime/refine_figures.hpp"
 #include "runtime/request_envelope.hpp"
 #include "toho/body_rig.hpp"
 #include "toho/decoder.hpp"
@@ -111,9 +112,18 @@ struct Generator::Impl {
     std::vector<float> taus;
     uint32_t contact_count = 0;
     Tensor rotations, translations, joints, object_rotations, object_translations, sampler_out, goal_out, contacts;
+    // With stage 5: the markers before and after it, its per-request summary, the object points it used.
+    std::optional<RefineSettings> refine;
+    Tensor raw_markers, markers, refine_summary, refine_plan;
+    bool refine_points = false;
   };
   Pending record_chunk(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
-                       GenerateStats* profile) const;
+                       const GenerateOptions& options, GenerateStats* profile) const;
+  // Stage 5 on a chunk whose stage 4 markers are recorded; fills the pending's refine fields and
+  // its joints, object rotations and translations.
+  void record_refinement(Pending& pending, const BodyShapes& shapes, const BodyFrames& posed, const Tensor& initial,
+                         std::span<const GenerateRequest> requests, std::span<const float> times,
+                         std::span<const InrPiece> manipulation_pieces, const RefineSettings& settings) const;
   Tensor record_object_sampler(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests) const;
   Tensor record_goal_net(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
                          const Tensor& sampler_out, const Tensor& initial) const;
@@ -312,7 +322,7 @@ Tensor Generator::Impl::record_goal_net(std::span<const Prepared> chunk, std::sp
 
 Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared> chunk,
                                                        std::span<const GenerateRequest> requests,
-                                                       GenerateStats* profile) const {
+                                                       const GenerateOptions& options, GenerateStats* profile) const {
   const ModelManifest& m = manifest;
   auto stage_start = std::chrono::steady_clock::now();
   // Profiling only: ends a stage with a finish() so that its work is counted in it.
@@ -369,13 +379,20 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
                             {&goal_out, &start_t, &shapes.rest_joints, &x_h, &key_rotations, &key_translations, &frames});
   const Motion motion = inbetweener.synthesize_on_device(x_h, key_rotations, key_translations, 2 * n);
   std::vector<InrPiece> segment_pieces, request_pieces, manipulation_pieces;
-  std::vector<float> taus;
+  std::vector<float> taus, times;
   for (uint32_t r = 0; r < n; ++r) {
     const auto first = static_cast<uint32_t>(taus.size());
     const auto na = static_cast<uint32_t>(chunk[r].tau_approach.size());
     const auto nm = static_cast<uint32_t>(chunk[r].tau_manipulation.size());
     taus.insert(taus.end(), chunk[r].tau_approach.begin(), chunk[r].tau_approach.end());
     taus.insert(taus.end(), chunk[r].tau_manipulation.begin(), chunk[r].tau_manipulation.end());
+    if (options.refine) {
+      const GenerateRequest& q = requests[chunk[r].index];
+      for (float t : chunk[r].tau_approach) times.push_back(static_cast<float>(t * q.approach.duration_seconds));
+      for (float t : chunk[r].tau_manipulation) {
+        times.push_back(static_cast<float>(q.approach.duration_seconds + t * q.manipulation.duration_seconds));
+      }
+    }
     segment_pieces.push_back({r, first, na});
     segment_pieces.push_back({n + r, first + na, nm});
     request_pieces.push_back({r, first, na + nm});
@@ -395,12 +412,74 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
   const BodyFrames posed = rig.pose(shapes, request_pieces, rows, rotations, translations, {true, false});
   Tensor object_rotations = backend.create_tensor(uint64_t{rows} * 9);
   Tensor object_translations = backend.create_tensor(uint64_t{rows} * 3);
-  backend.object_motion({manipulation_pieces, rows, n, rig.marker_count()},
-                        {&posed.markers, &initial_t, &object_rotations, &object_translations});
+  Pending pending{chunk,        std::move(request_pieces), std::move(taus), contact_count, rotations, translations,
+                  posed.joints, object_rotations,          object_translations, sampler_out, goal_out, contacts};
+  if (!options.refine) {
+    backend.object_motion({manipulation_pieces, rows, n, rig.marker_count()},
+                          {&posed.markers, &initial_t, &object_rotations, &object_translations});
+    end_stage(profile ? &profile->stage_seconds[3] : nullptr);
+    return pending;
+  }
   end_stage(profile ? &profile->stage_seconds[3] : nullptr);
+  // Stage 5: the pose refined in place, then the body posed again and the object attached to it.
+  record_refinement(pending, shapes, posed, initial_t, requests, times, manipulation_pieces, options.refine_settings);
+  end_stage(profile ? &profile->stage_seconds[4] : nullptr);
+  return pending;
+}
 
-  return {chunk,        std::move(request_pieces), std::move(taus), contact_count, rotations, translations,
-          posed.joints, object_rotations,          object_translations, sampler_out, goal_out, contacts};
+void Generator::Impl::record_refinement(Pending& pending, const BodyShapes& shapes, const BodyFrames& posed,
+                                        const Tensor& initial, std::span<const GenerateRequest> requests,
+                                        std::span<const float> times, std::span<const InrPiece> manipulation_pieces,
+                                        const RefineSettings& settings) const {
+  const std::span<const Prepared> chunk = pending.chunk;
+  const auto n = static_cast<uint32_t>(chunk.size());
+  const auto rows = static_cast<uint32_t>(pending.taus.size());
+  std::vector<RefinePiece> pieces;
+  for (uint32_t r = 0; r < n; ++r) {
+    const auto nm = static_cast<uint32_t>(chunk[r].tau_manipulation.size());
+    pieces.push_back({r, pending.request_pieces[r].first_row, pending.request_pieces[r].rows - nm, nm});
+  }
+  // The hand's reach uses the object's points when every request of the chunk has them.
+  uint32_t points = 0;
+  bool with_points = true;
+  for (const Prepared& p : chunk) {
+    const auto& q = requests[p.index];
+    if (!q.object || q.object->points.empty()) with_points = false;
+    if (with_points) points = std::max(points, static_cast<uint32_t>(q.object->point_count()));
+  }
+  Tensor points_t;
+  if (with_points) {
+    std::vector<float> all_points;
+    all_points.reserve(uint64_t{n} * points * 3);
+    for (const Prepared& p : chunk) {
+      const auto& pts = requests[p.index].object->points;
+      all_points.insert(all_points.end(), pts.begin(), pts.end());
+      for (size_t k = pts.size() / 3; k < points; ++k) all_points.insert(all_points.end(), pts.begin(), pts.begin() + 3);
+    }
+    points_t = upload(backend, all_points);
+  }
+  // Without a contact head every logit is 0: probability 0.5, below contact_on, nothing planted.
+  const Tensor contacts = pending.contact_count == 8 ? pending.contacts : backend.create_tensor(uint64_t{rows} * 8);
+  const Tensor time_t = upload(backend, times);
+  Tensor plan = backend.create_tensor(uint64_t{rows} * kRefinePlan);
+  Tensor summary = backend.create_tensor(uint64_t{n} * kRefineSummary);
+  RefinePoseParams params{pieces, rows, n, rig.marker_count(), with_points ? points : 0u, sampler.output_size(), {},
+                          settings};
+  backend.refine_pose(params, {&posed.joints, &posed.transforms, &posed.markers, &contacts, &time_t, &initial,
+                               &pending.sampler_out, with_points ? &points_t : nullptr, &pending.rotations,
+                               &pending.translations, &plan, &summary});
+  const BodyFrames refined = rig.pose(shapes, pending.request_pieces, rows, pending.rotations, pending.translations,
+                                      {true, false});
+  backend.attach_object({manipulation_pieces, rows, n, params.rig.wrist},
+                        {&refined.joints, &refined.transforms, &initial, &pending.object_rotations,
+                         &pending.object_translations});
+  pending.joints = refined.joints;
+  pending.refine = settings;
+  pending.raw_markers = posed.markers;
+  pending.markers = refined.markers;
+  pending.refine_summary = summary;
+  pending.refine_plan = plan;
+  pending.refine_points = with_points;
 }
 
 void Generator::Impl::collect_chunk(const Pending& pending, std::span<const GenerateRequest> requests,
@@ -419,6 +498,12 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
                            obj_t = read(backend, pending.object_translations),
                            sampled = read(backend, pending.sampler_out), goals = read(backend, pending.goal_out),
                            logits = contact_count > 0 ? read(backend, pending.contacts) : std::vector<float>();
+  const bool refined = pending.refine.has_value();
+  const std::vector<float> raw_markers = refined ? read(backend, pending.raw_markers) : std::vector<float>(),
+                           markers = refined ? read(backend, pending.markers) : std::vector<float>(),
+                           refine_summary = refined ? read(backend, pending.refine_summary) : std::vector<float>(),
+                           refine_plan = refined ? read(backend, pending.refine_plan) : std::vector<float>();
+  const uint32_t marker_stride = rig.marker_count();
   // Each request fills its own GeneratedMotion: the host's part runs on every core.
 #pragma omp parallel for schedule(dynamic)
   for (uint32_t r = 0; r < n; ++r) {
@@ -484,6 +569,31 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
     const runtime::Rotation off = runtime::rotation_from_6d(s + 3);
     Matrix3 off_m;
     std::copy(off.begin(), off.end(), off_m.begin());
+    if (refined) {
+      const uint64_t first = request_pieces[r].first_row, last = first + request_pieces[r].rows - 1;
+      float initial[12], final_pose[12], target[12];
+      std::copy(p.object_rotation.begin(), p.object_rotation.end(), initial);
+      std::copy(p.object_translation.begin(), p.object_translation.end(), initial + 9);
+      std::copy_n(obj_rot.begin() + static_cast<std::ptrdiff_t>(last * 9), 9, final_pose);
+      std::copy_n(obj_t.begin() + static_cast<std::ptrdiff_t>(last * 3), 3, final_pose + 9);
+      const Matrix3 target_r = multiply(off_m, p.object_rotation);
+      std::copy(target_r.begin(), target_r.end(), target);
+      for (int c = 0; c < 3; ++c) target[9 + c] = p.object_translation[c] + s[c];
+      runtime::RefineMeasureInput in;
+      in.markers_before = raw_markers.data() + first * marker_stride * 3;
+      in.markers_after = markers.data() + first * marker_stride * 3;
+      in.marker_stride = marker_stride;
+      in.rows = request_pieces[r].rows;
+      in.touch_row = na;
+      in.plan = refine_plan.data() + first * kRefinePlan;
+      in.summary = refine_summary.data() + uint64_t{r} * kRefineSummary;
+      if (pending.refine_points) in.object_points = q.object->points;
+      in.object_initial = initial;
+      in.object_final = final_pose;
+      in.object_target = target;
+      in.settings = *pending.refine;
+      g.refinement = runtime::measure_refinement(in);
+    }
     g.final_object_rotation = f.rotate(multiply(off_m, p.object_rotation), true);
     const Vec3 ft = f.to_world({p.object_translation[0] + s[0], p.object_translation[1] + s[1], p.object_translation[2] + s[2]});
     g.final_object_translation = {ft[0] + f.origin[0], ft[1], ft[2] + f.origin[2]};
@@ -560,7 +670,7 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
   for (const auto& [begin, end] : {std::pair<size_t, size_t>{0, fresh}, {fresh, ready.size()}}) {
     for (size_t first = begin; first < end; first += per_chunk) {
       const size_t count = std::min<size_t>(per_chunk, end - first);
-      Impl::Pending next = impl_->record_chunk(std::span(ready).subspan(first, count), requests, profile);
+      Impl::Pending next = impl_->record_chunk(std::span(ready).subspan(first, count), requests, options, profile);
       impl_->backend.flush();
       ++chunks;
       if (pending) collect(*pending);

@@ -10,6 +10,8 @@
 #include "runtime/inr_validation.hpp"
 #include "runtime/object_plan.hpp"
 #include "runtime/object_validation.hpp"
+#include "runtime/refine_plan.hpp"
+#include "runtime/refine_validation.hpp"
 #include "runtime/request_plan.hpp"
 #include "runtime/request_validation.hpp"
 #include "runtime/linear_validation.hpp"
@@ -377,6 +379,59 @@ void VulkanBackend::segment_to_canonical(const SegmentToCanonicalParams& p, cons
   dispatch_items(pipeline, bindings, push, &SegmentToCanonicalPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kRequestWorkgroup), 0, 1});
   keep_alive({o.frames, o.rest_joints, o.rotations, o.translations});
+}
+
+void VulkanBackend::refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o) {
+  validate_refine_pose(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::refine_pose, {13, sizeof(RefinePosePushConstants)}, {});
+  static_assert(sizeof(RefinePiece) == 4 * sizeof(uint32_t));
+  const Tensor pieces =
+      upload_words({reinterpret_cast<const uint32_t*>(p.pieces.data()), 4 * p.pieces.size()});
+  // A request without object points still binds a buffer there (the kernel reads none).
+  const Tensor* points = p.object_points > 0 ? o.object_points : o.touch_objects;
+  const engine::BufferBinding bindings[] = {
+      {slice_of(o.joints), false},    {slice_of(o.transforms), false},    {slice_of(o.markers), false},
+      {slice_of(o.contacts), false},  {slice_of(o.time), false},          {slice_of(o.touch_objects), false},
+      {slice_of(o.sampler_out), false}, {slice_of(points), false},        {slice_of(&pieces), false},
+      {slice_of(o.rotations), true},  {slice_of(o.translations), true},   {slice_of(o.plan), true},
+      {slice_of(o.summary), true}};
+  const RefineRig& r = p.rig;
+  const RefineSettings& s = p.settings;
+  const RefinePosePushConstants push{static_cast<uint32_t>(p.pieces.size()),
+                                     p.marker_stride,
+                                     p.object_points,
+                                     p.sampler_row_stride,
+                                     (s.feet ? 1u : 0u) | (s.hand ? 2u : 0u),
+                                     pack_bytes(r.hip[0], r.knee[0], r.ankle[0], r.hip[1]),
+                                     pack_bytes(r.knee[1], r.ankle[1], r.arm_parent, r.shoulder),
+                                     pack_bytes(r.elbow, r.wrist, r.palm_marker, r.foot_marker_first),
+                                     s.contact_on,
+                                     s.contact_off,
+                                     s.plant_height_on,
+                                     s.plant_height_off,
+                                     s.plant_speed_on,
+                                     s.plant_speed_off,
+                                     s.blend_seconds,
+                                     s.reach_seconds,
+                                     s.max_reach};
+  stream_.dispatch(pipeline, bindings, bytes_of(push),
+                   {ceil_div(static_cast<uint64_t>(p.pieces.size()), kRefineWorkgroup), 1, 1});
+  keep_alive({o.joints, o.transforms, o.markers, o.contacts, o.time, o.touch_objects, o.sampler_out, points,
+              o.rotations, o.translations, o.plan, o.summary});
+}
+
+void VulkanBackend::attach_object(const AttachObjectParams& p, const AttachObjectOperands& o) {
+  const uint32_t largest = validate_attach_object(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::attach_object, {6, sizeof(AttachObjectPushConstants)}, {});
+  const Tensor pieces = upload_pieces(p.pieces);
+  const engine::BufferBinding bindings[] = {{slice_of(o.joints), false},        {slice_of(o.transforms), false},
+                                            {slice_of(o.touch_objects), false}, {slice_of(&pieces), false},
+                                            {slice_of(o.rotations), true},      {slice_of(o.translations), true}};
+  AttachObjectPushConstants push{p.wrist, 0};
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  dispatch_items(pipeline, bindings, push, &AttachObjectPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kRefineWorkgroup), 0, 1});
+  keep_alive({o.joints, o.transforms, o.touch_objects, o.rotations, o.translations});
 }
 
 void VulkanBackend::finish() { stream_.submit_and_wait(); }

@@ -30,6 +30,8 @@ class VulkanBackend final : public Backend {
   void object_motion(const ObjectMotionParams& params, const ObjectMotionOperands& operands) override;
   void object_placement(const ObjectPlacementParams& params, const ObjectPlacementOperands& operands) override;
   void segment_keyframes(const SegmentKeyframesParams& params, const SegmentKeyframesOperands& operands) override;
+  void refine_pose(const RefinePoseParams& params, const RefinePoseOperands& operands) override;
+  void attach_object(const AttachObjectParams& params, const AttachObjectOperands& operands) override;
   void segment_to_canonical(const SegmentToCanonicalParams& params,
                             const SegmentToCanonicalOperands& operands) override;
   void finish() override;

@@ -13,6 +13,7 @@
 #include "toho/inr_ops.hpp"
 #include "toho/linear.hpp"
 #include "toho/object_ops.hpp"
+#include "toho/refine_ops.hpp"
 #include "toho/request_ops.hpp"
 #include "toho/tensor.hpp"
 
@@ -53,6 +54,8 @@ class Backend {
   virtual void segment_keyframes(const SegmentKeyframesParams& params, const SegmentKeyframesOperands& operands) = 0;
   virtual void segment_to_canonical(const SegmentToCanonicalParams& params,
                                     const SegmentToCanonicalOperands& operands) = 0;
+  virtual void refine_pose(const RefinePoseParams& params, const RefinePoseOperands& operands) = 0;
+  virtual void attach_object(const AttachObjectParams& params, const AttachObjectOperands& operands) = 0;
 
   // Runs everything recorded so far and waits for it.
   virtual void finish() = 0;

@@ -23,6 +23,7 @@
 #include "toho/body.hpp"
 #include "toho/model.hpp"
 #include "toho/object.hpp"
+#include "toho/refine_ops.hpp"
 #include "toho/rotation.hpp"
 
 namespace toho {
@@ -74,6 +75,10 @@ struct GenerateOptions {
   // Time each stage (GenerateStats): every stage then ends with a finish(), so a chunk takes
   // one submit per stage instead of one. For benchmarks.
   bool profile_stages = false;
+  // Stage 5 (docs/REFINEMENT.md): feet pinned and above the floor, the hand onto the object and
+  // the object rigid in it, carried to stage 1's target. Off: the networks' motion as it is.
+  bool refine = true;
+  RefineSettings refine_settings;
   // Called after each chunk with the requests done, of how many, and the frames made so far.
   std::function<void(size_t done, size_t total, uint64_t frames)> on_chunk_done;
   // Streaming: called once per request with its motion moved out, as soon as its chunk is read
@@ -86,6 +91,17 @@ struct GenerateOptions {
 
 // One request's motion, per frame, in the world frame. The touch frame, shared by the two
 // segments, appears once (when the approach ends at τ = 1 and the manipulation starts at 0).
+// What stage 5 changed in one request, before -> after (index 0 -> 1), canonical and world
+// alike (heights and horizontal distances).
+struct RefinementFigures {
+  uint32_t planted_intervals[2] = {0, 0};  // left, right foot
+  float foot_slide_cm[2] = {0, 0};    // mean horizontal slide of a planted foot from where it was planted
+  float lowest_foot_cm[2] = {0, 0};   // the lowest foot marker over the whole motion (floor at 0)
+  float palm_gap_cm[2] = {0, 0};      // palm marker to the nearest object point at the touch frame
+  float object_error_cm[2] = {0, 0};  // the object's final position against stage 1's target
+  float object_error_degrees[2] = {0, 0};
+};
+
 struct GeneratedMotion {
   std::string error;  // non-empty: the request was not run, this says why (the others were)
   std::vector<std::string> warnings;  // e.g. the object is larger than the BPS ball
@@ -102,6 +118,7 @@ struct GeneratedMotion {
   std::vector<float> object_translation;  // frames x 3
   std::vector<float> contacts;      // frames x 8 foot-contact probabilities, when the model has them
   MotionKeyframes keyframes;        // stages 1 and 2's outputs, to run stages 3 and 4 again
+  std::optional<RefinementFigures> refinement;  // when stage 5 ran
   // The sampled final object pose (stage 1), world.
   Matrix3 final_object_rotation{};
   std::array<float, 3> final_object_translation{};
@@ -111,8 +128,9 @@ struct GenerateStats {
   uint32_t chunks = 0;
   double seconds = 0;
   // With profile_stages: stage 1 (object sampler), 2 (BPS, goal net), 3 (keyframes, synthesis,
-  // INR), 4 (markers, object motion), then the read back and the host's output assembly.
-  double stage_seconds[4] = {0, 0, 0, 0};
+  // INR), 4 (markers, object motion), 5 (refinement), then the read back and the host's output
+  // assembly.
+  double stage_seconds[5] = {0, 0, 0, 0, 0};
   double output_seconds = 0;
 };
 

@@ -36,10 +36,12 @@ def evaluate(objective, ids: torch.Tensor, chunk: int = HELD_OUT_CHUNK, net=None
 
 def fit(objective, train_ids: torch.Tensor, held_ids: torch.Tensor, seconds: float, batch: int,
         lr: float = 1e-3, lr_final: float = 1e-5, max_steps: Optional[int] = None, clip: float = 1.0,
-        log_every: float = 30.0, keep_best: bool = True, seed: int = 0,
+        log_every: float = 30.0, keep_best: bool = True, seed: int = 0, warmup_steps: int = 0,
         log: Callable[[str], None] = print) -> Dict:
     """Trains objective.trainable; returns a summary (steps, seconds, per-step time, the history
-    of logged losses)."""
+    of logged losses). The learning rate follows a cosine from lr to lr_final over the budget;
+    warmup_steps ramps it up linearly first (a warm start: fresh Adam moments make the first
+    steps lr-sized in every parameter, which throws a trained network far off)."""
     gen = torch.Generator().manual_seed(seed)
     params = [p for p in objective.trainable.parameters() if p.requires_grad]
     opt = torch.optim.Adam(params, lr=lr)
@@ -78,8 +80,9 @@ def fit(objective, train_ids: torch.Tensor, held_ids: torch.Tensor, seconds: flo
         p = progress()
         if p >= 1.0 or (max_steps is not None and step >= max_steps):
             break
+        ramp = min(1.0, (step + 1) / warmup_steps) if warmup_steps > 0 else 1.0
         for g in opt.param_groups:
-            g["lr"] = lr_final + 0.5 * (lr - lr_final) * (1.0 + math.cos(math.pi * p))
+            g["lr"] = ramp * (lr_final + 0.5 * (lr - lr_final) * (1.0 + math.cos(math.pi * p)))
         if cursor + batch > len(order):
             order, cursor = torch.randperm(len(train_ids), generator=gen), 0
         ids = train_ids[order[cursor:cursor + batch]]

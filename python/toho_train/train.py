@@ -83,6 +83,34 @@ def parse_tau_mix(text: str):
     return out or None
 
 
+def parse_learning_rates(text: str):
+    """'inbetween=2e-4' -> {net: initial learning rate} ('' keeps LR)."""
+    out = {}
+    for item in filter(None, (p.strip() for p in text.split(","))):
+        name, _, value = item.partition("=")
+        if ALIASES.get(name.strip()) is None or not value.strip():
+            raise ValueError(f"--lr: '{item}' is not NET=RATE (NET: object, goal, inbetween)")
+        rate = float(value)
+        if not (rate > 0 and math.isfinite(rate)):
+            raise ValueError(f"--lr: the rate of '{name.strip()}' must be > 0, got {value}")
+        out[ALIASES[name.strip()]] = rate
+    return out
+
+
+def warm_start_inbetween(tm, path) -> None:
+    """Loads the inbetweener of a toho-weights file into `tm` to go on training it. The
+    inbetweener has no batch norm, so its exported tensors are its training parameters (rounded
+    to the file's dtype); the cVAE decoders' norms are folded at export and cannot be resumed
+    this way. The file's inbetween section must equal the one being trained."""
+    from toho_ref.modules import Model
+    init = Model.load(path)
+    if init.manifest["inbetween"] != tm.manifest["inbetween"]:
+        raise ValueError(f"--init-inbetween {path}: its inbetween section {init.manifest['inbetween']} differs "
+                         f"from the one being trained {tm.manifest['inbetween']} (same --preset, --contact-head "
+                         f"and --time-frequencies?)")
+    tm.inbetween.load_state_dict(init.inbetween.state_dict())
+
+
 def split_sequences(count: int, seed: int, held_out: float = HELD_OUT):
     """(train, held-out) sequence indices; with one sequence both are that sequence."""
     import torch
@@ -143,6 +171,7 @@ def train(args) -> dict:
         f"{args.minutes:g} min split {', '.join(f'{k} {v:.2f}' for k, v in shares.items())}")
 
     weights = parse_weights(args.weights)
+    learning_rates = {**LR, **parse_learning_rates(args.lr)}
     objectives = {
         "object_sampler": ObjectSamplerObjective(tm, samples, weights.get("object_sampler")),
         "goal_net": GoalNetObjective(tm, samples, body, weights.get("goal_net")),
@@ -153,10 +182,15 @@ def train(args) -> dict:
         unknown = set(weights.get(name, {})) - set(obj.default_weights)
         if unknown:
             raise ValueError(f"--weights: {name} has no loss term {sorted(unknown)} (terms: {sorted(obj.weights)})")
-    objectives["inbetween"].set_norm(objectives["inbetween"].sample_ids(train_seq))
+    if args.init_inbetween:  # after the objective's own initialisation; keeps the file's input norm
+        warm_start_inbetween(tm, args.init_inbetween)
+        log(f"inbetween: starts from {args.init_inbetween}")
+    else:
+        objectives["inbetween"].set_norm(objectives["inbetween"].sample_ids(train_seq))
     summary = {"data": os.path.abspath(args.data), "source": samples["source"], "sequences": S,
                "train_sequences": len(train_seq), "held_out_sequences": len(held_seq), "preset": args.preset,
-               "minutes": args.minutes, "seed": args.seed, "threads": args.threads, "split": shares,
+               "minutes": args.minutes, "seed": args.seed, "learning_rates": learning_rates,
+               "init_inbetween": os.path.abspath(args.init_inbetween) if args.init_inbetween else None, "threads": args.threads, "split": shares,
                "preprocessing_seconds": prep_seconds,
                "weights": {name: obj.weights for name, obj in objectives.items()},
                "tau_mix": objectives["inbetween"].tau_mix, "networks": {}}
@@ -169,8 +203,9 @@ def train(args) -> dict:
             continue
         log(f"{name}: {len(train_ids)} train / {len(held_ids)} held-out samples, {seconds:.0f} s")
         result = fit(obj, train_ids, held_ids, seconds=seconds if seconds > 0 else math.inf,
-                     batch=args.batch or BATCH[name], lr=LR[name], max_steps=args.steps,
-                     log_every=args.log_every, keep_best=not args.keep_last, seed=args.seed + i, log=log)
+                     batch=args.batch or BATCH[name], lr=learning_rates[name], max_steps=args.steps,
+                     log_every=args.log_every, keep_best=not args.keep_last, seed=args.seed + i,
+                     warmup_steps=args.warmup_steps if name == "inbetween" and args.init_inbetween else 0, log=log)
         result["train_samples"], result["held_out_samples"] = len(train_ids), len(held_ids)
         summary["networks"][name] = result
         log(f"{name}: {result['steps']} steps in {result['seconds']:.0f} s, "
@@ -233,6 +268,13 @@ def main(argv=None) -> int:
     p.add_argument("--threads", type=int, default=1,
                    help="torch CPU threads (default 1: the ops are small, a second thread gains little and "
                         "costs 10-100x when the cores are shared)")
+    p.add_argument("--init-inbetween", default="", metavar="MODEL",
+                   help="go on training the inbetweener of this toho-weights file (its manifest's inbetween "
+                        "section must match) instead of starting from the initial weights")
+    p.add_argument("--warmup-steps", type=int, default=300,
+                   help="with --init-inbetween: steps over which the learning rate ramps up from 0 (default 300)")
+    p.add_argument("--lr", default="", help="initial learning rate overrides, e.g. inbetween=2e-4 "
+                   "(default object 1e-3, goal 1e-3, inbetween 5e-4; each decays to 1e-5)")
     p.add_argument("--steps", type=int, default=None, help="at most this many steps per network")
     p.add_argument("--batch", type=int, default=None, help="batch size of every network (default 64/64/32)")
     p.add_argument("--log-every", type=float, default=30.0, help="seconds between log lines (default 30)")
@@ -242,6 +284,7 @@ def main(argv=None) -> int:
     try:
         args.split_shares = parse_split(args.split)
         parse_weights(args.weights)
+        parse_learning_rates(args.lr)
     except ValueError as e:
         p.error(str(e))
     try:

@@ -7,6 +7,7 @@
 #include <system_error>
 #include <vector>
 
+#include "runtime/export/refinement_json.hpp"
 #include "runtime/export/export_input.hpp"
 #include "runtime/shortest_number.hpp"
 #include "toho/error.hpp"
@@ -115,6 +116,7 @@ void write_motion_json(const std::filesystem::path& path, const MotionExportInpu
                                                       {"kind", input.object->is_point_cloud() ? "points" : "mesh"}};
   // What the generator warned about this request (e.g. outside the model's envelope).
   document["warnings"] = m.warnings;
+  if (m.refinement) document["refinement"] = exports::refinement_json(*m.refinement);
   if (input.support) {
     document["support"] = {{"min", nested(input.support->min, std::vector<uint64_t>{3})},
                            {"max", nested(input.support->max, std::vector<uint64_t>{3})}};

@@ -1,0 +1,298 @@
+// Stage 5 on the host: the same steps as kernels/refine_pose.comp and attach_object.comp, one
+// request (or one manipulation frame) per loop iteration.
+#include "runtime/cpu_refine_ops.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "runtime/refine_math.hpp"
+#include "toho/body.hpp"
+
+namespace toho::runtime {
+namespace {
+
+constexpr uint32_t J = kBodyJoints;
+
+float smoothstep(float x) { return smoothstep01(std::clamp(x, 0.0f, 1.0f)); }
+
+// One request's frames, read and written through the kernel's accessors.
+struct RequestView {
+  const RefinePoseParams& p;
+  const RefinePoseArrays& a;
+
+  glm::vec3 joint(uint32_t row, uint32_t j) const {
+    const float* v = a.joints + (uint64_t{row} * J + j) * 3;
+    return {v[0], v[1], v[2]};
+  }
+  glm::mat3 world_rotation(uint32_t row, uint32_t j) const {
+    const float* t = a.transforms + (uint64_t{row} * J + j) * 12;
+    return glm::mat3(glm::vec3(t[0], t[4], t[8]), glm::vec3(t[1], t[5], t[9]), glm::vec3(t[2], t[6], t[10]));
+  }
+  glm::vec3 marker(uint32_t row, uint32_t i) const {
+    const float* v = a.markers + (uint64_t{row} * p.marker_stride + i) * 3;
+    return {v[0], v[1], v[2]};
+  }
+  void store_local(uint32_t row, uint32_t j, const glm::mat3& m) const {
+    to_rows(m, a.rotations + (uint64_t{row} * J + j) * 9);
+  }
+  float* plan(uint32_t row, uint32_t foot) const { return a.plan + uint64_t{row} * kRefinePlan + 4 * foot; }
+  float foot_contact(uint32_t row, uint32_t foot) const {
+    float prob = 0.0f;
+    for (uint32_t k = 0; k < 4; ++k) {
+      prob = std::max(prob, 1.0f / (1.0f + std::exp(-a.contacts[uint64_t{row} * 8 + 2 * k + foot])));
+    }
+    return prob;
+  }
+  float lowest_foot_marker(uint32_t row, uint32_t foot) const {
+    float y = 1e30f;
+    for (uint32_t k = 0; k < 4; ++k) y = std::min(y, marker(row, p.rig.foot_marker_first + 2 * k + foot).y);
+    return y;
+  }
+};
+
+float ankle_speed(const RequestView& v, uint32_t first, uint32_t rows, uint32_t i, uint32_t ankle) {
+  uint32_t a = i > 0 ? i - 1 : 0;
+  const uint32_t b = i > 0 ? i : std::min(1u, rows - 1);
+  const float* t = v.a.time + first;
+  if (t[b] - t[a] <= 1e-6f && a > 0) --a;
+  const float dt = t[b] - t[a];
+  if (!(dt > 1e-6f)) return 0.0f;
+  const glm::vec3 d = v.joint(first + b, ankle) - v.joint(first + a, ankle);
+  return glm::length(glm::vec2(d.x, d.z)) / dt;
+}
+
+void plant_interval(const RequestView& v, uint32_t first, uint32_t begin, uint32_t end, uint32_t foot, glm::vec2 sum) {
+  const glm::vec2 pin = sum / static_cast<float>(end - begin);
+  for (uint32_t i = begin; i < end; ++i) {
+    float* o = v.plan(first + i, foot);
+    o[0] = pin.x;
+    o[1] = pin.y;
+    o[2] = 1.0f;
+  }
+}
+
+uint32_t plan_foot(const RequestView& v, uint32_t first, uint32_t rows, uint32_t foot, uint32_t ankle) {
+  const RefineSettings& s = v.p.settings;
+  for (uint32_t i = 0; i < rows; ++i) std::fill_n(v.plan(first + i, foot), 4, 0.0f);
+  uint32_t intervals = 0, begin = 0;
+  bool planted = false;
+  glm::vec2 sum(0.0f);
+  for (uint32_t i = 0; i < rows; ++i) {
+    const float prob = v.foot_contact(first + i, foot);
+    const float height = v.lowest_foot_marker(first + i, foot);
+    const float speed = ankle_speed(v, first, rows, i, ankle);
+    if (!planted && prob >= s.contact_on && height < s.plant_height_on && speed < s.plant_speed_on) {
+      planted = true;
+      begin = i;
+      sum = glm::vec2(0.0f);
+    } else if (planted && (prob < s.contact_off || height > s.plant_height_off || speed > s.plant_speed_off)) {
+      plant_interval(v, first, begin, i, foot, sum);
+      planted = false;
+      ++intervals;
+    }
+    if (planted) {
+      const glm::vec3 c = v.joint(first + i, ankle);
+      sum += glm::vec2(c.x, c.z);
+    }
+  }
+  if (planted) {
+    plant_interval(v, first, begin, rows, foot, sum);
+    ++intervals;
+  }
+  if (s.blend_seconds <= 0.0f) return intervals;
+  for (int dir = 0; dir < 2; ++dir) {
+    bool seen = false;
+    float edge = 0.0f;
+    glm::vec2 pin(0.0f);
+    for (uint32_t k = 0; k < rows; ++k) {
+      const uint32_t i = dir == 0 ? k : rows - 1 - k;
+      float* o = v.plan(first + i, foot);
+      const float t = v.a.time[first + i];
+      if (o[2] == 1.0f) {
+        seen = true;
+        edge = t;
+        pin = {o[0], o[1]};
+        continue;
+      }
+      if (!seen) continue;
+      const float x = 1.0f - std::abs(t - edge) / s.blend_seconds;
+      if (x <= 0.0f) continue;
+      const float w = smoothstep(x);
+      if (w > o[2]) {
+        o[0] = pin.x;
+        o[1] = pin.y;
+        o[2] = w;
+      }
+    }
+  }
+  return intervals;
+}
+
+void refine_request(const RequestView& v, const RefinePiece& piece) {
+  const RefinePoseParams& p = v.p;
+  const RefineRig& rig = p.rig;
+  const RefineSettings& st = p.settings;
+  const uint32_t first = piece.first_row, rows = piece.approach_rows + piece.manipulation_rows;
+  const bool feet = st.feet, hand = st.hand && piece.manipulation_rows > 0;
+
+  uint32_t intervals[2] = {0, 0};
+  if (feet) {
+    for (uint32_t foot = 0; foot < 2; ++foot) intervals[foot] = plan_foot(v, first, rows, foot, rig.ankle[foot]);
+  }
+
+  const uint32_t touch = first + piece.approach_rows, last = first + rows - 1;
+  glm::vec3 gap(0.0f), spread_t(0.0f);
+  glm::mat3 spread_r(1.0f);
+  float residual_degrees = 0.0f, residual_metres = 0.0f;
+  if (hand) {
+    const float* to = v.a.touch_objects + uint64_t{piece.sequence} * 12;
+    const glm::mat3 r_obj = from_rows(to);
+    const glm::vec3 t_obj(to[9], to[10], to[11]);
+    const glm::vec3 palm_touch = v.marker(touch, rig.palm_marker);
+    if (p.object_points > 0) {
+      float best = 1e30f;
+      glm::vec3 nearest = palm_touch;
+      for (uint32_t k = 0; k < p.object_points; ++k) {
+        const float* o = v.a.object_points + (uint64_t{piece.sequence} * p.object_points + k) * 3;
+        const glm::vec3 q = r_obj * glm::vec3(o[0], o[1], o[2]) + t_obj;
+        const float d2 = glm::dot(q - palm_touch, q - palm_touch);
+        if (d2 < best) {
+          best = d2;
+          nearest = q;
+        }
+      }
+      gap = nearest - palm_touch;
+      const float len = glm::length(gap);
+      if (len > st.max_reach) gap *= st.max_reach / len;
+    }
+    const float* so = v.a.sampler_out + uint64_t{piece.sequence} * p.sampler_row_stride;
+    const glm::mat3 r_off = from_rows(rotation_from_6d(so + 3).data());
+    const glm::mat3 r_target = r_off * r_obj;
+    const glm::vec3 t_target = t_obj + glm::vec3(so[0], so[1], so[2]);
+    const glm::vec3 p_1 = v.joint(touch, rig.wrist) + gap, p_n = v.joint(last, rig.wrist) + gap;
+    const glm::mat3 carry = v.world_rotation(last, rig.wrist) * glm::transpose(v.world_rotation(touch, rig.wrist));
+    const glm::mat3 r_final = carry * r_obj;
+    const glm::vec3 t_final = carry * (t_obj - p_1) + p_n;
+    spread_r = r_target * glm::transpose(r_final);
+    spread_t = t_target - spread_r * (t_final - p_n) - p_n;
+    residual_degrees = rotation_angle_degrees(spread_r);
+    residual_metres = glm::length(t_target - t_final);
+  }
+  float* summary = v.a.summary + uint64_t{piece.sequence} * kRefineSummary;
+  const float figures[kRefineSummary] = {gap.x, gap.y, gap.z, glm::length(gap), residual_degrees, residual_metres,
+                                         static_cast<float>(intervals[0]), static_cast<float>(intervals[1])};
+  std::copy(figures, figures + kRefineSummary, summary);
+  if (!feet && !hand) return;
+
+  const float t_touch = v.a.time[touch], t_end = v.a.time[last];
+  for (uint32_t i = 0; i < rows; ++i) {
+    const uint32_t row = first + i;
+    const float t = v.a.time[row];
+    glm::vec3 ankle_target[2];
+    float drop = 0.0f;
+    bool legs_move = false;
+    const glm::mat3 root = v.world_rotation(row, 0);
+    for (uint32_t foot = 0; foot < 2 && feet; ++foot) {
+      const glm::vec3 c = v.joint(row, rig.ankle[foot]);
+      const float lowest = v.lowest_foot_marker(row, foot);
+      const float* o = v.plan(row, foot);
+      const float w = o[2];
+      glm::vec3 target = glm::mix(c, glm::vec3(o[0], c.y - lowest, o[1]), w);
+      target.y = std::max(target.y, c.y - lowest);
+      ankle_target[foot] = target;
+      if (w > 0.0f || lowest < 0.0f) legs_move = true;
+      const glm::vec3 a = v.joint(row, rig.hip[foot]);
+      const glm::vec3 knee = v.joint(row, rig.knee[foot]);
+      const float reach = glm::length(knee - a) + glm::length(c - knee) - 2e-3f;
+      const glm::vec3 d = target - a;
+      const float across = d.x * d.x + d.z * d.z;
+      if (glm::dot(d, d) > reach * reach) {
+        if (across < reach * reach) drop = std::max(drop, -d.y - std::sqrt(reach * reach - across));
+      }
+    }
+    drop = std::clamp(drop, 0.0f, 0.3f);
+    float r = 0.0f, s = 0.0f;
+    if (hand) {
+      if (i >= piece.approach_rows) {
+        r = 1.0f;
+        s = t_end > t_touch ? smoothstep((t - t_touch) / (t_end - t_touch)) : 0.0f;
+      } else if (st.reach_seconds > 0.0f) {
+        r = smoothstep((t - (t_touch - st.reach_seconds)) / st.reach_seconds);
+      } else {
+        r = t >= t_touch ? 1.0f : 0.0f;
+      }
+    }
+    const bool arm_moves = hand && (r > 0.0f || s > 0.0f);
+    if (!legs_move && drop == 0.0f && !arm_moves) continue;
+    const glm::vec3 down(0.0f, drop, 0.0f);
+    v.a.translations[uint64_t{row} * 3 + 1] -= drop;
+    for (uint32_t foot = 0; foot < 2 && feet && (legs_move || drop > 0.0f); ++foot) {
+      const glm::vec3 a = v.joint(row, rig.hip[foot]) - down, b = v.joint(row, rig.knee[foot]) - down;
+      const glm::vec3 c = v.joint(row, rig.ankle[foot]) - down;
+      glm::mat3 root_turn, mid_turn;
+      two_bone_ik(a, b, c, ankle_target[foot], root * glm::vec3(0.0f, 0.0f, 1.0f), root_turn, mid_turn);
+      const glm::mat3 g_hip = root_turn * v.world_rotation(row, rig.hip[foot]);
+      const glm::mat3 g_knee = mid_turn * root_turn * v.world_rotation(row, rig.knee[foot]);
+      v.store_local(row, rig.hip[foot], glm::transpose(root) * g_hip);
+      v.store_local(row, rig.knee[foot], glm::transpose(g_hip) * g_knee);
+      v.store_local(row, rig.ankle[foot], glm::transpose(g_knee) * v.world_rotation(row, rig.ankle[foot]));
+    }
+    if (arm_moves) {
+      const glm::vec3 a = v.joint(row, rig.shoulder) - down, b = v.joint(row, rig.elbow) - down;
+      const glm::vec3 c = v.joint(row, rig.wrist) - down;
+      const glm::vec3 target = v.joint(row, rig.wrist) + r * gap + s * spread_t;
+      const glm::mat3 wrist_world = partial_rotation(spread_r, s) * v.world_rotation(row, rig.wrist);
+      glm::mat3 root_turn, mid_turn;
+      two_bone_ik(a, b, c, target, root * glm::vec3(0.0f, 0.0f, -1.0f), root_turn, mid_turn);
+      const glm::mat3 parent = v.world_rotation(row, rig.arm_parent);
+      const glm::mat3 g_shoulder = root_turn * v.world_rotation(row, rig.shoulder);
+      const glm::mat3 g_elbow = mid_turn * root_turn * v.world_rotation(row, rig.elbow);
+      v.store_local(row, rig.shoulder, glm::transpose(parent) * g_shoulder);
+      v.store_local(row, rig.elbow, glm::transpose(g_shoulder) * g_elbow);
+      v.store_local(row, rig.wrist, glm::transpose(g_elbow) * wrist_world);
+    }
+  }
+}
+
+}  // namespace
+
+void cpu_refine_pose(const RefinePoseParams& p, const RefinePoseArrays& a, int threads) {
+  const RequestView view{p, a};
+#pragma omp parallel for num_threads(threads) schedule(dynamic)
+  for (int64_t k = 0; k < static_cast<int64_t>(p.pieces.size()); ++k) {
+    refine_request(view, p.pieces[static_cast<size_t>(k)]);
+  }
+}
+
+void cpu_attach_object(const AttachObjectParams& p, const float* joints, const float* transforms,
+                       const float* touch_objects, float* rotations, float* translations, int threads) {
+  struct Row {
+    uint32_t sequence, touch, row;
+  };
+  std::vector<Row> rows;
+  for (const InrPiece& piece : p.pieces) {
+    for (uint32_t i = 0; i < piece.rows; ++i) rows.push_back({piece.sequence, piece.first_row, piece.first_row + i});
+  }
+  auto joint = [&](uint32_t row) {
+    const float* v = joints + (uint64_t{row} * J + p.wrist) * 3;
+    return glm::vec3(v[0], v[1], v[2]);
+  };
+  auto world_rotation = [&](uint32_t row) {
+    const float* t = transforms + (uint64_t{row} * J + p.wrist) * 12;
+    return glm::mat3(glm::vec3(t[0], t[4], t[8]), glm::vec3(t[1], t[5], t[9]), glm::vec3(t[2], t[6], t[10]));
+  };
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int64_t n = 0; n < static_cast<int64_t>(rows.size()); ++n) {
+    const Row& r = rows[static_cast<size_t>(n)];
+    const float* to = touch_objects + uint64_t{r.sequence} * 12;
+    const glm::mat3 carry = world_rotation(r.row) * glm::transpose(world_rotation(r.touch));
+    to_rows(carry * from_rows(to), rotations + uint64_t{r.row} * 9);
+    const glm::vec3 t = carry * (glm::vec3(to[9], to[10], to[11]) - joint(r.touch)) + joint(r.row);
+    float* out = translations + uint64_t{r.row} * 3;
+    out[0] = t.x;
+    out[1] = t.y;
+    out[2] = t.z;
+  }
+}
+
+}  // namespace toho::runtime
