@@ -17,7 +17,7 @@ layout(std430, binding = 4) readonly buffer Times { float times[]; };           
 layout(std430, binding = 5) readonly buffer TouchObjects { float touch_objects[]; };  // [S][12]
 layout(std430, binding = 6) readonly buffer SamplerOut { float sampler_out[]; };      // [S][stride]
 layout(std430, binding = 7) readonly buffer ObjectPoints { float object_points[]; };  // [S][points][3]
-layout(std430, binding = 8) readonly buffer PieceBuffer { uint pieces[]; };           // RefinePiece
+layout(std430, binding = 8) readonly buffer PieceBuffer { uint pieces[]; };           // RefinePiece (6 words)
 layout(std430, binding = 9) buffer Rotations { float rotations[]; };                  // [rows][J][9]
 layout(std430, binding = 10) buffer Translations { float translations[]; };           // [rows][3]
 layout(std430, binding = 11) buffer Plan { float plan[]; };                           // [rows][8]
@@ -94,6 +94,8 @@ float ankle_speed(uint first, uint rows, uint i, uint ankle) {
   return dt > 1e-6 ? length(joint(first + b, ankle).xz - joint(first + a, ankle).xz) / dt : 0.0;
 }
 
+// An interval's rows get its pin (the mean ankle position), weight 1 and the row the foot's
+// rotation is held at (its first, + 1).
 void plant_interval(uint first, uint begin, uint end, uint foot, vec2 sum) {
   const vec2 pin = sum / float(end - begin);
   for (uint i = begin; i < end; ++i) {
@@ -101,6 +103,7 @@ void plant_interval(uint first, uint begin, uint end, uint foot, vec2 sum) {
     plan[o] = pin.x;
     plan[o + 1u] = pin.y;
     plan[o + 2u] = 1.0;
+    plan[o + 3u] = float(begin + 1u);
   }
 }
 
@@ -139,7 +142,7 @@ uint plan_foot(uint first, uint rows, uint foot, uint ankle, uint foot_first) {
   // The pins blend in and out: forward from each interval's end, then back from each start.
   for (int dir = 0; dir < 2; ++dir) {
     bool seen = false;
-    float edge = 0.0;
+    float edge = 0.0, held = 0.0;
     vec2 pin = vec2(0.0);
     for (uint k = 0u; k < rows; ++k) {
       const uint i = dir == 0 ? k : rows - 1u - k;
@@ -149,6 +152,7 @@ uint plan_foot(uint first, uint rows, uint foot, uint ankle, uint foot_first) {
         seen = true;
         edge = t;
         pin = vec2(plan[o], plan[o + 1u]);
+        held = plan[o + 3u];
         continue;
       }
       if (!seen) continue;
@@ -159,6 +163,7 @@ uint plan_foot(uint first, uint rows, uint foot, uint ankle, uint foot_first) {
         plan[o] = pin.x;
         plan[o + 1u] = pin.y;
         plan[o + 2u] = w;
+        plan[o + 3u] = held;
       }
     }
   }
@@ -169,11 +174,27 @@ mat3 load_rows(float r0, float r1, float r2, float r3, float r4, float r5, float
   return mat3(vec3(r0, r3, r6), vec3(r1, r4, r7), vec3(r2, r5, r8));
 }
 
+// The plan of one foot at time t, interpolated between the grid rows around it: pin x, z,
+// weight and held row + 1 (the pin and held row of the heavier neighbour).
+vec4 plan_at(uint grid, uint grid_total, float t, uint foot) {
+  uint lo = 0u, hi = grid_total - 1u;
+  while (hi - lo > 1u) {
+    const uint mid = (lo + hi) / 2u;
+    if (times[grid + mid] <= t) lo = mid; else hi = mid;
+  }
+  const float t0 = times[grid + lo], t1 = times[grid + hi];
+  const float f = t1 > t0 ? clamp((t - t0) / (t1 - t0), 0.0, 1.0) : 0.0;
+  const uint o0 = (grid + lo) * 8u + 4u * foot, o1 = (grid + hi) * 8u + 4u * foot;
+  const uint src = plan[o0 + 2u] >= plan[o1 + 2u] ? o0 : o1;
+  return vec4(plan[src], plan[src + 1u], mix(plan[o0 + 2u], plan[o1 + 2u], f), plan[src + 3u]);
+}
+
 void main() {
   const uint piece = gl_GlobalInvocationID.x;
   if (piece >= pc.pieces_count) return;
-  const uint sequence = pieces[4u * piece], first = pieces[4u * piece + 1u];
-  const uint approach_rows = pieces[4u * piece + 2u], manipulation_rows = pieces[4u * piece + 3u];
+  const uint sequence = pieces[6u * piece], first = pieces[6u * piece + 1u];
+  const uint approach_rows = pieces[6u * piece + 2u], manipulation_rows = pieces[6u * piece + 3u];
+  const uint grid = pieces[6u * piece + 4u], grid_total = 2u * pieces[6u * piece + 5u];
   const uint rows = approach_rows + manipulation_rows;
   const bool feet = (pc.flags & 1u) != 0u, hand = (pc.flags & 2u) != 0u && manipulation_rows > 0u;
   const uint hip[2] = uint[2](byte_of(pc.legs, 0u), byte_of(pc.legs, 3u));
@@ -185,11 +206,11 @@ void main() {
 
   uint intervals[2] = uint[2](0u, 0u);
   if (feet) {
-    for (uint foot = 0u; foot < 2u; ++foot) intervals[foot] = plan_foot(first, rows, foot, ankle[foot], foot_first);
+    for (uint foot = 0u; foot < 2u; ++foot) intervals[foot] = plan_foot(grid, grid_total, foot, ankle[foot], foot_first);
   }
 
   // The hand: the gap at touch, then the residual of the carried object against stage 1's target.
-  const uint touch = first + approach_rows, last = first + rows - 1u;
+  const uint touch = grid + grid_total / 2u, last = grid + grid_total - 1u;
   vec3 gap = vec3(0.0), spread_t = vec3(0.0);
   mat3 spread_r = mat3(1.0);
   float residual_degrees = 0.0, residual_metres = 0.0;
@@ -247,15 +268,30 @@ void main() {
     const float t = times[row];
     // Feet: each ankle's target and how far the pelvis must come down for it.
     vec3 ankle_target[2];
+    mat3 ankle_world[2];
     float drop = 0.0;
     bool legs_move = false;
     const mat3 root = world_rotation(row, 0u);
     for (uint foot = 0u; foot < 2u && feet; ++foot) {
       const vec3 c = joint(row, ankle[foot]);
       const float lowest = lowest_foot_marker(row, foot, foot_first);
+      const vec4 at = plan_at(grid, grid_total, t, foot);
       const uint o = row * 8u + 4u * foot;
-      const float w = plan[o + 2u];
-      vec3 target = mix(c, vec3(plan[o], c.y - lowest, plan[o + 1u]), w);
+      plan[o] = at.x;
+      plan[o + 1u] = at.y;
+      plan[o + 2u] = at.z;
+      plan[o + 3u] = at.w;
+      const float w = at.z;
+      // Planted, the foot keeps the pose it had where its interval began, on the floor.
+      ankle_world[foot] = world_rotation(row, ankle[foot]);
+      float planted_y = c.y - lowest;
+      if (w > 0.0) {
+        const uint held = grid + uint(at.w) - 1u;
+        const mat3 r_held = world_rotation(held, ankle[foot]);
+        ankle_world[foot] = partial_rotation(r_held * transpose(ankle_world[foot]), w) * ankle_world[foot];
+        planted_y = joint(held, ankle[foot]).y - lowest_foot_marker(held, foot, foot_first);
+      }
+      vec3 target = mix(c, vec3(at.x, planted_y, at.y), w);
       target.y = max(target.y, c.y - lowest);
       ankle_target[foot] = target;
       if (w > 0.0 || lowest < 0.0) legs_move = true;
@@ -294,7 +330,7 @@ void main() {
       const mat3 g_knee = mid_turn * root_turn * world_rotation(row, knee[foot]);
       store_local(row, hip[foot], transpose(root) * g_hip);
       store_local(row, knee[foot], transpose(g_hip) * g_knee);
-      store_local(row, ankle[foot], transpose(g_knee) * world_rotation(row, ankle[foot]));
+      store_local(row, ankle[foot], transpose(g_knee) * ankle_world[foot]);
     }
     if (arm_moves) {
       const vec3 a = joint(row, shoulder) - down, b = joint(row, elbow) - down, c = joint(row, wrist) - down;

@@ -68,6 +68,7 @@ void plant_interval(const RequestView& v, uint32_t first, uint32_t begin, uint32
     o[0] = pin.x;
     o[1] = pin.y;
     o[2] = 1.0f;
+    o[3] = static_cast<float>(begin + 1);
   }
 }
 
@@ -102,7 +103,7 @@ uint32_t plan_foot(const RequestView& v, uint32_t first, uint32_t rows, uint32_t
   if (s.blend_seconds <= 0.0f) return intervals;
   for (int dir = 0; dir < 2; ++dir) {
     bool seen = false;
-    float edge = 0.0f;
+    float edge = 0.0f, held = 0.0f;
     glm::vec2 pin(0.0f);
     for (uint32_t k = 0; k < rows; ++k) {
       const uint32_t i = dir == 0 ? k : rows - 1 - k;
@@ -112,6 +113,7 @@ uint32_t plan_foot(const RequestView& v, uint32_t first, uint32_t rows, uint32_t
         seen = true;
         edge = t;
         pin = {o[0], o[1]};
+        held = o[3];
         continue;
       }
       if (!seen) continue;
@@ -122,10 +124,25 @@ uint32_t plan_foot(const RequestView& v, uint32_t first, uint32_t rows, uint32_t
         o[0] = pin.x;
         o[1] = pin.y;
         o[2] = w;
+        o[3] = held;
       }
     }
   }
   return intervals;
+}
+
+glm::vec4 plan_at(const RequestView& v, uint32_t grid, uint32_t grid_total, float t, uint32_t foot) {
+  uint32_t lo = 0, hi = grid_total - 1;
+  while (hi - lo > 1) {
+    const uint32_t mid = (lo + hi) / 2;
+    if (v.a.time[grid + mid] <= t) lo = mid; else hi = mid;
+  }
+  const float t0 = v.a.time[grid + lo], t1 = v.a.time[grid + hi];
+  const float f = t1 > t0 ? std::clamp((t - t0) / (t1 - t0), 0.0f, 1.0f) : 0.0f;
+  const float* o0 = v.plan(grid + lo, foot);
+  const float* o1 = v.plan(grid + hi, foot);
+  const float* src = o0[2] >= o1[2] ? o0 : o1;
+  return {src[0], src[1], glm::mix(o0[2], o1[2], f), src[3]};
 }
 
 void refine_request(const RequestView& v, const RefinePiece& piece) {
@@ -133,14 +150,15 @@ void refine_request(const RequestView& v, const RefinePiece& piece) {
   const RefineRig& rig = p.rig;
   const RefineSettings& st = p.settings;
   const uint32_t first = piece.first_row, rows = piece.approach_rows + piece.manipulation_rows;
+  const uint32_t grid = piece.grid_first, grid_total = 2 * piece.grid_rows;
   const bool feet = st.feet, hand = st.hand && piece.manipulation_rows > 0;
 
   uint32_t intervals[2] = {0, 0};
   if (feet) {
-    for (uint32_t foot = 0; foot < 2; ++foot) intervals[foot] = plan_foot(v, first, rows, foot, rig.ankle[foot]);
+    for (uint32_t foot = 0; foot < 2; ++foot) intervals[foot] = plan_foot(v, grid, grid_total, foot, rig.ankle[foot]);
   }
 
-  const uint32_t touch = first + piece.approach_rows, last = first + rows - 1;
+  const uint32_t touch = grid + grid_total / 2, last = grid + grid_total - 1;
   glm::vec3 gap(0.0f), spread_t(0.0f);
   glm::mat3 spread_r(1.0f);
   float residual_degrees = 0.0f, residual_metres = 0.0f;
@@ -189,15 +207,29 @@ void refine_request(const RequestView& v, const RefinePiece& piece) {
     const uint32_t row = first + i;
     const float t = v.a.time[row];
     glm::vec3 ankle_target[2];
+    glm::mat3 ankle_world[2];
     float drop = 0.0f;
     bool legs_move = false;
     const glm::mat3 root = v.world_rotation(row, 0);
     for (uint32_t foot = 0; foot < 2 && feet; ++foot) {
       const glm::vec3 c = v.joint(row, rig.ankle[foot]);
       const float lowest = v.lowest_foot_marker(row, foot);
-      const float* o = v.plan(row, foot);
-      const float w = o[2];
-      glm::vec3 target = glm::mix(c, glm::vec3(o[0], c.y - lowest, o[1]), w);
+      const glm::vec4 at = plan_at(v, grid, grid_total, t, foot);
+      float* o = v.plan(row, foot);
+      o[0] = at.x;
+      o[1] = at.y;
+      o[2] = at.z;
+      o[3] = at.w;
+      const float w = at.z;
+      ankle_world[foot] = v.world_rotation(row, rig.ankle[foot]);
+      float planted_y = c.y - lowest;
+      if (w > 0.0f) {
+        const uint32_t held = grid + static_cast<uint32_t>(at.w) - 1;
+        const glm::mat3 r_held = v.world_rotation(held, rig.ankle[foot]);
+        ankle_world[foot] = partial_rotation(r_held * glm::transpose(ankle_world[foot]), w) * ankle_world[foot];
+        planted_y = v.joint(held, rig.ankle[foot]).y - v.lowest_foot_marker(held, foot);
+      }
+      glm::vec3 target = glm::mix(c, glm::vec3(at.x, planted_y, at.y), w);
       target.y = std::max(target.y, c.y - lowest);
       ankle_target[foot] = target;
       if (w > 0.0f || lowest < 0.0f) legs_move = true;
@@ -235,7 +267,7 @@ void refine_request(const RequestView& v, const RefinePiece& piece) {
       const glm::mat3 g_knee = mid_turn * root_turn * v.world_rotation(row, rig.knee[foot]);
       v.store_local(row, rig.hip[foot], glm::transpose(root) * g_hip);
       v.store_local(row, rig.knee[foot], glm::transpose(g_hip) * g_knee);
-      v.store_local(row, rig.ankle[foot], glm::transpose(g_knee) * v.world_rotation(row, rig.ankle[foot]));
+      v.store_local(row, rig.ankle[foot], glm::transpose(g_knee) * ankle_world[foot]);
     }
     if (arm_moves) {
       const glm::vec3 a = v.joint(row, rig.shoulder) - down, b = v.joint(row, rig.elbow) - down;

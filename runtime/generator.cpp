@@ -123,7 +123,8 @@ struct Generator::Impl {
   // its joints, object rotations and translations.
   void record_refinement(Pending& pending, const BodyShapes& shapes, const BodyFrames& posed, const Tensor& initial,
                          std::span<const GenerateRequest> requests, std::span<const float> times,
-                         std::span<const InrPiece> manipulation_pieces, const RefineSettings& settings) const;
+                         std::span<const RefinePiece> pieces, std::span<const InrPiece> manipulation_pieces,
+                         const RefineSettings& settings) const;
   Tensor record_object_sampler(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests) const;
   Tensor record_goal_net(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
                          const Tensor& sampler_out, const Tensor& initial) const;
@@ -398,6 +399,29 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
     request_pieces.push_back({r, first, na + nm});
     manipulation_pieces.push_back({r, first + na, nm});
   }
+  // Stage 5 plans on a fixed τ grid per segment, rows after the frames that are not output:
+  // its corrections are then the same at the same τ whatever frames are asked for.
+  std::vector<InrPiece> posed_pieces = request_pieces;
+  std::vector<RefinePiece> refine_pieces;
+  if (options.refine) {
+    const uint32_t grid = std::max(2u, options.refine_settings.plan_grid);
+    const std::vector<float> grid_tau = tau_uniform(grid);
+    for (uint32_t r = 0; r < n; ++r) {
+      const GenerateRequest& q = requests[chunk[r].index];
+      const auto first = static_cast<uint32_t>(taus.size());
+      for (int segment = 0; segment < 2; ++segment) {
+        taus.insert(taus.end(), grid_tau.begin(), grid_tau.end());
+        for (float t : grid_tau) {
+          times.push_back(static_cast<float>(segment == 0 ? t * q.approach.duration_seconds
+                                                          : q.approach.duration_seconds + t * q.manipulation.duration_seconds));
+        }
+        segment_pieces.push_back({segment == 0 ? r : n + r, first + segment * grid, grid});
+      }
+      posed_pieces.push_back({r, first, 2 * grid});
+      const auto nm = static_cast<uint32_t>(chunk[r].tau_manipulation.size());
+      refine_pieces.push_back({r, request_pieces[r].first_row, request_pieces[r].rows - nm, nm, first, grid});
+    }
+  }
   const auto rows = static_cast<uint32_t>(taus.size());
   const uint32_t contact_count = m.contact_head ? m.contact_markers : 0;
   const Tensor tau = upload(backend, taus);
@@ -409,7 +433,7 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
   end_stage(profile ? &profile->stage_seconds[2] : nullptr);
 
   // Stage 4: markers, then the object in the hand through the manipulation.
-  const BodyFrames posed = rig.pose(shapes, request_pieces, rows, rotations, translations, {true, false});
+  const BodyFrames posed = rig.pose(shapes, posed_pieces, rows, rotations, translations, {true, false});
   Tensor object_rotations = backend.create_tensor(uint64_t{rows} * 9);
   Tensor object_translations = backend.create_tensor(uint64_t{rows} * 3);
   Pending pending{chunk,        std::move(request_pieces), std::move(taus), contact_count, rotations, translations,
@@ -422,23 +446,20 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
   }
   end_stage(profile ? &profile->stage_seconds[3] : nullptr);
   // Stage 5: the pose refined in place, then the body posed again and the object attached to it.
-  record_refinement(pending, shapes, posed, initial_t, requests, times, manipulation_pieces, options.refine_settings);
+  record_refinement(pending, shapes, posed, initial_t, requests, times, refine_pieces, manipulation_pieces,
+                    options.refine_settings);
   end_stage(profile ? &profile->stage_seconds[4] : nullptr);
   return pending;
 }
 
 void Generator::Impl::record_refinement(Pending& pending, const BodyShapes& shapes, const BodyFrames& posed,
                                         const Tensor& initial, std::span<const GenerateRequest> requests,
-                                        std::span<const float> times, std::span<const InrPiece> manipulation_pieces,
+                                        std::span<const float> times, std::span<const RefinePiece> pieces,
+                                        std::span<const InrPiece> manipulation_pieces,
                                         const RefineSettings& settings) const {
   const std::span<const Prepared> chunk = pending.chunk;
   const auto n = static_cast<uint32_t>(chunk.size());
   const auto rows = static_cast<uint32_t>(pending.taus.size());
-  std::vector<RefinePiece> pieces;
-  for (uint32_t r = 0; r < n; ++r) {
-    const auto nm = static_cast<uint32_t>(chunk[r].tau_manipulation.size());
-    pieces.push_back({r, pending.request_pieces[r].first_row, pending.request_pieces[r].rows - nm, nm});
-  }
   // The hand's reach uses the object's points when every request of the chunk has them.
   uint32_t points = 0;
   bool with_points = true;
@@ -632,7 +653,8 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
       out[i].error = std::move(error);
       continue;
     }
-    most_frames = std::max<uint64_t>(most_frames, p.tau_approach.size() + p.tau_manipulation.size());
+    most_frames = std::max<uint64_t>(most_frames, p.tau_approach.size() + p.tau_manipulation.size() +
+                                                      (options.refine ? 2ull * std::max(2u, options.refine_settings.plan_grid) : 0));
     ready.push_back(std::move(p));
   }
   uint32_t per_chunk = chunk_capacity(most_frames);

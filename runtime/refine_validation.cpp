@@ -67,6 +67,12 @@ void validate_refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o
                    std::to_string(piece.first_row + rows) + ") runs past the " + std::to_string(p.rows) +
                    " rows of the frame buffers");
     }
+    if (piece.grid_rows < 2) fail(op, "piece " + std::to_string(i) + " has a plan grid of fewer than 2 rows a segment");
+    if (uint64_t{piece.grid_first} + 2ull * piece.grid_rows > p.rows) {
+      fail(op, "piece " + std::to_string(i) + "'s plan grid (rows " + std::to_string(piece.grid_first) + ".." +
+                   std::to_string(uint64_t{piece.grid_first} + 2ull * piece.grid_rows) + ") runs past the " +
+                   std::to_string(p.rows) + " rows of the frame buffers");
+    }
   }
   check_32bit(op, uint64_t{p.rows} * kBodyJoints * 12, "transforms");
   check_32bit(op, uint64_t{p.sequences} * p.object_points * 3, "object_points");

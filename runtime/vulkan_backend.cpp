@@ -384,9 +384,9 @@ void VulkanBackend::segment_to_canonical(const SegmentToCanonicalParams& p, cons
 void VulkanBackend::refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o) {
   validate_refine_pose(p, o, this, "vulkan");
   const auto& pipeline = device_.pipelines().get(kernels::refine_pose, {13, sizeof(RefinePosePushConstants)}, {});
-  static_assert(sizeof(RefinePiece) == 4 * sizeof(uint32_t));
+  static_assert(sizeof(RefinePiece) == 6 * sizeof(uint32_t));
   const Tensor pieces =
-      upload_words({reinterpret_cast<const uint32_t*>(p.pieces.data()), 4 * p.pieces.size()});
+      upload_words({reinterpret_cast<const uint32_t*>(p.pieces.data()), 6 * p.pieces.size()});
   // A request without object points still binds a buffer there (the kernel reads none).
   const Tensor* points = p.object_points > 0 ? o.object_points : o.touch_objects;
   const engine::BufferBinding bindings[] = {

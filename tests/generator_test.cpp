@@ -210,20 +210,27 @@ void expect_frame_in(const GeneratedMotion& a, uint32_t f, const GeneratedMotion
 
 // toho upsample's path: the keyframes of a batched run, given back one request at a time with
 // other τ (denser, a single frame, out of order), give every frame at a τ the run had bit for
-// bit, on both backends; no object is needed.
-TEST_F(GeneratorTest, KeyframesRemakeTheSameFramesAtOtherTau) {
+// bit, on both backends; with stage 5 too (it plans on its own τ grid). Without refinement no
+// object is needed; with it, the hand's reach uses the object's points.
+class KeyframesRemake : public GeneratorTest, public ::testing::WithParamInterface<bool> {};
+
+TEST_P(KeyframesRemake, TheSameFramesAtOtherTau) {
+  const bool refine = GetParam();
+  GenerateOptions options;
+  options.refine = refine;
   auto cpu = make_cpu_backend();
   auto vulkan = make_vulkan_backend(context());
   for (Backend* backend : {cpu.get(), static_cast<Backend*>(vulkan.get())}) {
     const Generator generator(*backend, model_, procedural_body());
     const auto requests = some_requests(3);
-    const auto runs = generator.generate(requests);
+    const auto runs = generator.generate(requests, options);
     for (size_t i = 0; i < requests.size(); ++i) {
       const std::string at = backend->name() + " request " + std::to_string(i);
       ASSERT_TRUE(runs[i].error.empty()) << runs[i].error;
       ASSERT_EQ(runs[i].keyframes.goal_output.size() % 2, 0u);
+      EXPECT_EQ(runs[i].refinement.has_value(), refine) << at;
       GenerateRequest again = requests[i];
-      again.object.reset();
+      if (!refine) again.object.reset();
       again.keyframes = runs[i].keyframes;
       // The approach twice as dense; the manipulation's own τ reversed with points between.
       again.approach.tau = tau_uniform(static_cast<uint32_t>(2 * requests[i].approach.tau.size() - 1));
@@ -233,14 +240,14 @@ TEST_F(GeneratorTest, KeyframesRemakeTheSameFramesAtOtherTau) {
       }
       std::reverse(m.begin(), m.end());
       again.manipulation.tau = m;
-      const auto remade = generator.generate(std::span(&again, 1));
+      const auto remade = generator.generate(std::span(&again, 1), options);
       ASSERT_TRUE(remade[0].error.empty()) << remade[0].error;
       EXPECT_EQ(remade[0].keyframes.goal_output, runs[i].keyframes.goal_output) << at;
       for (uint32_t f = 0; f < runs[i].frames; ++f) expect_frame_in(runs[i], f, remade[0], at);
       // One approach frame alone: a one-row product.
       again.approach.tau = {runs[i].tau[3]};
       again.manipulation.tau = {0.0f};
-      const auto single = generator.generate(std::span(&again, 1));
+      const auto single = generator.generate(std::span(&again, 1), options);
       ASSERT_TRUE(single[0].error.empty()) << single[0].error;
       expect_frame_in(runs[i], 3, single[0], at + " one frame");
     }
@@ -248,10 +255,13 @@ TEST_F(GeneratorTest, KeyframesRemakeTheSameFramesAtOtherTau) {
     GenerateRequest wrong = requests[0];
     wrong.keyframes = runs[0].keyframes;
     wrong.keyframes->goal_output.pop_back();
-    const auto refused = generator.generate(std::span(&wrong, 1));
+    const auto refused = generator.generate(std::span(&wrong, 1), options);
     EXPECT_NE(refused[0].error.find("request 0: keyframes hold"), std::string::npos) << refused[0].error;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(RefineOffOn, KeyframesRemake, ::testing::Bool(),
+                         [](const auto& test_info) { return test_info.param ? "refined" : "raw"; });
 
 TEST_F(GeneratorTest, BadRequestsAreNamedAndTheOthersRun) {
   auto cpu = make_cpu_backend();

@@ -12,6 +12,7 @@
 #include "toho/body_pose.hpp"
 #include "toho/body_rig.hpp"
 #include "toho/rotation.hpp"
+#include "toho/tau_schedule.hpp"
 
 namespace toho::testing {
 namespace {
@@ -28,32 +29,54 @@ struct Scene {
       object_points, betas;
 };
 
+constexpr uint32_t kGrid = 8;  // plan grid rows per segment
+
 Scene make_scene(const std::vector<std::pair<uint32_t, uint32_t>>& shape) {
   Scene s;
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   const std::vector<float> stand = preset_pose("stand");
+  std::vector<std::pair<float, uint32_t>> frames;  // (time, piece) of every row: the frames, then the grids
+  std::vector<float> approach_seconds;
   for (const auto& [approach, manipulation] : shape) {
-    s.pieces.push_back({s.sequences, s.rows, approach, manipulation});
-    const float phase = 3.0f * u(rng), lift = 0.01f + 0.02f * u(rng);
-    for (uint32_t i = 0; i < approach + manipulation; ++i) {
-      const float t = static_cast<float>(i) / 30.0f;
-      s.time.push_back(t);
-      std::vector<float> pose = stand;
-      for (uint32_t j : {1u, 2u, 4u, 5u, 17u, 19u, 21u}) {
-        const Matrix3 wobble = rotation_from_axis_angle({0.15f * std::sin(4.0f * t + phase + static_cast<float>(j)), 0.0f,
-                                                         0.1f * std::cos(3.0f * t + static_cast<float>(j))});
-        std::copy(wobble.begin(), wobble.end(), pose.begin() + 9 * j);
-      }
-      s.rotations.insert(s.rotations.end(), pose.begin(), pose.end());
-      const float walked = 0.6f * std::min(t, static_cast<float>(approach) / 30.0f);
-      s.translations.insert(s.translations.end(), {0.02f * std::sin(t + phase), lift, walked});
-      for (int k = 0; k < 8; ++k) s.contacts.push_back(3.0f * std::sin(2.0f * t + phase + static_cast<float>(k)));
-    }
+    // The frames at 30 fps: the approach's from 0, the manipulation's from the touch at approach / 30 s.
+    const float da = static_cast<float>(approach) / 30.0f, dm = static_cast<float>(std::max(manipulation, 2u) - 1) / 30.0f;
+    approach_seconds.push_back(da);
+    s.pieces.push_back({s.sequences, s.rows, approach, manipulation, 0, kGrid});
+    for (uint32_t i = 0; i < approach; ++i) frames.push_back({static_cast<float>(i) / 30.0f, s.sequences});
+    for (uint32_t i = 0; i < manipulation; ++i) frames.push_back({da + static_cast<float>(i) / 30.0f, s.sequences});
     s.rows += approach + manipulation;
-    s.betas.resize(uint64_t{s.sequences + 1} * kBodyShapes, 0.0f);
-    s.betas[uint64_t{s.sequences} * kBodyShapes] = 0.5f * u(rng);
     ++s.sequences;
+    (void)dm;
+  }
+  for (RefinePiece& p : s.pieces) {
+    p.grid_first = s.rows;
+    const float da = approach_seconds[p.sequence];
+    const float dm = static_cast<float>(std::max(p.manipulation_rows, 2u) - 1) / 30.0f;
+    for (float tau : tau_uniform(kGrid)) frames.push_back({tau * da, p.sequence});
+    for (float tau : tau_uniform(kGrid)) frames.push_back({da + tau * dm, p.sequence});
+    s.rows += 2 * kGrid;
+  }
+  std::vector<float> phase, lift;
+  for (uint32_t q = 0; q < s.sequences; ++q) {
+    phase.push_back(3.0f * u(rng));
+    lift.push_back(0.01f + 0.02f * u(rng));
+    s.betas.resize(uint64_t{q + 1} * kBodyShapes, 0.0f);
+    s.betas[uint64_t{q} * kBodyShapes] = 0.5f * u(rng);
+  }
+  // Every row a function of its time: the same pose at the same time, frame or grid.
+  for (const auto& [t, q] : frames) {
+    s.time.push_back(t);
+    std::vector<float> pose = stand;
+    for (uint32_t j : {1u, 2u, 4u, 5u, 17u, 19u, 21u}) {
+      const Matrix3 wobble = rotation_from_axis_angle({0.15f * std::sin(4.0f * t + phase[q] + static_cast<float>(j)), 0.0f,
+                                                       0.1f * std::cos(3.0f * t + static_cast<float>(j))});
+      std::copy(wobble.begin(), wobble.end(), pose.begin() + 9 * j);
+    }
+    s.rotations.insert(s.rotations.end(), pose.begin(), pose.end());
+    const float walked = 0.6f * std::min(t, approach_seconds[q]);
+    s.translations.insert(s.translations.end(), {0.02f * std::sin(t + phase[q]), lift[q], walked});
+    for (int k = 0; k < 8; ++k) s.contacts.push_back(3.0f * std::sin(2.0f * t + phase[q] + static_cast<float>(k)));
   }
   // Joints, transforms and markers of those frames.
   auto cpu = make_cpu_backend();
@@ -70,7 +93,10 @@ Scene make_scene(const std::vector<std::pair<uint32_t, uint32_t>>& shape) {
   };
   const BodyShapes shapes = rig.shape(up(s.betas), s.sequences, false);
   std::vector<InrPiece> pieces;
-  for (const RefinePiece& p : s.pieces) pieces.push_back({p.sequence, p.first_row, p.approach_rows + p.manipulation_rows});
+  for (const RefinePiece& p : s.pieces) {
+    if (p.approach_rows + p.manipulation_rows > 0) pieces.push_back({p.sequence, p.first_row, p.approach_rows + p.manipulation_rows});
+    pieces.push_back({p.sequence, p.grid_first, 2 * p.grid_rows});
+  }
   const BodyFrames posed = rig.pose(shapes, pieces, s.rows, up(s.rotations), up(s.translations));
   s.joints = down(posed.joints);
   s.transforms = down(posed.transforms);
@@ -79,7 +105,7 @@ Scene make_scene(const std::vector<std::pair<uint32_t, uint32_t>>& shape) {
   // An object 4-8 cm from the palm at the touch frame, a cloud of 40 points within 3 cm; its
   // target 20 cm up, 15 cm inwards, 10 cm ahead and 20 degrees turned.
   for (const RefinePiece& p : s.pieces) {
-    const uint32_t touch = p.first_row + std::min(p.approach_rows, p.approach_rows + p.manipulation_rows - 1);
+    const uint32_t touch = p.grid_first + p.grid_rows;  // the grid's touch frame
     const float* palm = &s.markers[uint64_t{touch} * s.marker_stride * 3];
     const Matrix3 r = rotation_from_axis_angle({0.2f * u(rng), 0.5f * u(rng), 0.1f * u(rng)});
     s.touch_objects.insert(s.touch_objects.end(), r.begin(), r.end());
@@ -123,6 +149,7 @@ Refined refine(Backend& backend, const Scene& s, RefineSettings settings = {}) {
   std::vector<InrPiece> pieces, manipulation;
   for (const RefinePiece& p : s.pieces) {
     pieces.push_back({p.sequence, p.first_row, p.approach_rows + p.manipulation_rows});
+    pieces.push_back({p.sequence, p.grid_first, 2 * p.grid_rows});
     if (p.manipulation_rows > 0) manipulation.push_back({p.sequence, p.first_row + p.approach_rows, p.manipulation_rows});
   }
   const BodyFrames posed = rig.pose(shapes, pieces, s.rows, rotations, translations);
@@ -163,7 +190,8 @@ TEST_P(RefineOpsTest, PlantedFeetStayOnTheirPinsAndAboveTheFloor) {
         const glm::vec3 ankle = at3(r.joints, uint64_t{row} * J + 7 + foot);
         EXPECT_NEAR(ankle.x, plan[0], 2e-3f) << "row " << row << " foot " << foot;
         EXPECT_NEAR(ankle.z, plan[1], 2e-3f) << "row " << row << " foot " << foot;
-        EXPECT_NEAR(lowest, 0.0f, 2e-3f) << "row " << row << " foot " << foot << ": a planted foot is on the floor";
+        // Within 5 mm: the sole's markers are skinned partly to the shin, which the knee's IK turns.
+        EXPECT_NEAR(lowest, 0.0f, 5e-3f) << "row " << row << " foot " << foot << ": a planted foot is on the floor";
       }
     }
   }
@@ -258,10 +286,16 @@ TEST_P(RefineOpsTest, BadCallsAreNamed) {
   p = good;
   p.settings.blend_seconds = std::nanf("");
   expect_error_containing([&] { call(p); }, "settings.blend_seconds must be finite");
-  const std::vector<RefinePiece> past = {{0, 2, 3, 2}};
+  const std::vector<RefinePiece> past = {{0, 19, 3, 2, 5, kGrid}};
   p = good;
   p.pieces = past;
-  expect_error_containing([&] { call(p); }, "piece 0 (rows 2..7) runs past the 5 rows");
+  expect_error_containing([&] { call(p); }, "piece 0 (rows 19..24) runs past the 21 rows");
+  const std::vector<RefinePiece> grid_past = {{0, 0, 3, 2, 10, kGrid}};
+  p.pieces = grid_past;
+  expect_error_containing([&] { call(p); }, "piece 0's plan grid (rows 10..26) runs past the 21 rows");
+  const std::vector<RefinePiece> no_grid = {{0, 0, 3, 2, 5, 1}};
+  p.pieces = no_grid;
+  expect_error_containing([&] { call(p); }, "plan grid of fewer than 2 rows");
   RefinePoseOperands aliased = ops;
   aliased.plan = &rotations;
   expect_error_containing([&] { backend_->refine_pose(good, aliased); }, "two outputs share a tensor");

@@ -14,12 +14,18 @@
 namespace toho {
 
 // One request's frames: `approach_rows` rows from `first_row`, then `manipulation_rows` rows
-// whose first is the touch frame. `sequence` indexes the per-request tensors.
+// whose first is the touch frame; and its plan grid: `grid_rows` rows from `grid_first` at
+// τ = i / (grid_rows - 1) of the approach, then as many of the manipulation (the touch frame
+// is the approach's last and the manipulation's first). The plan is made on the grid, so that
+// the refined motion is a function of time: any frames get the same refinement at the same τ.
+// `sequence` indexes the per-request tensors.
 struct RefinePiece {
   uint32_t sequence = 0;
   uint32_t first_row = 0;
   uint32_t approach_rows = 0;
   uint32_t manipulation_rows = 0;
+  uint32_t grid_first = 0;
+  uint32_t grid_rows = 0;  // per segment, at least 2
 };
 
 // The joints the refinement moves (SMPL-X ids by default) and where the markers it reads are.
@@ -47,23 +53,28 @@ struct RefineSettings {
   float blend_seconds = 0.12f;  // the pin blends in and out over this time around a plant
   float reach_seconds = 0.5f;   // the hand's correction grows over the approach's last seconds
   float max_reach = 0.35f;      // a larger palm-to-surface gap at touch is corrected this far only
+  uint32_t plan_grid = 32;      // plan grid rows per segment (RefinePiece::grid_rows)
 };
 
-// For every piece, in order:
+// For every piece, in order, on its plan grid:
 //  1. planted intervals per foot (contact probability = sigmoid(logit), the foot's largest of its
 //     four markers; with the height and speed tests of RefineSettings); each interval's pin is
-//     the mean ankle position over it, at the height where the foot's lowest marker touches y = 0;
-//  2. per frame, each ankle's target: its pin with a weight 1 in the interval, falling smoothly
-//     to 0 over blend_seconds outside it, and never lower than where the foot's lowest marker is
-//     at y = 0; the pelvis goes down as far as the legs need to reach (at most 0.3 m);
-//  3. the right hand: g = (nearest object point) - palm at the touch frame (at most max_reach
-//     long), added to the wrist over the approach's last reach_seconds and through the whole
+//     the mean ankle position over it, and the foot keeps the rotation it had at the interval's
+//     first frame, at the height where its lowest marker then touches y = 0;
+//  2. per frame (the pin, weight and held rotation of the grid interpolated at its time), each
+//     ankle's target: its pin with a weight 1 in the interval, falling smoothly to 0 over
+//     blend_seconds outside it, and never lower than where the foot's lowest marker is at y = 0;
+//     the pelvis goes down as far as the legs need to reach (at most 0.3 m);
+//  3. the right hand: g = (nearest object point) - palm at the grid's touch frame (at most
+//     max_reach long), added to the wrist over the approach's last reach_seconds and through the whole
 //     manipulation; the object's final pose, carried rigidly by that wrist, is compared with
 //     stage 1's target, and the residual rotation (about the wrist) and translation are spread
 //     over the manipulation with smoothstep(τ);
 //  4. two-bone IK (hip-knee-ankle, shoulder-elbow-wrist) to those targets, the bend plane kept,
 //     the ankles' and the wrist's world rotations kept (the wrist's turned by the residual).
-// Rotations and translations are updated in place; rows no correction reaches are unchanged.
+// The frames' rotations and translations are updated in place (the grid's are not); rows no
+// correction reaches are unchanged. `plan` gets per frame and grid row the pin, weight and held
+// grid row of each foot.
 // `summary` gets per sequence: g (3), |g|, the residual angle (degrees) and translation
 // (metres) before the spread, the planted intervals of the left and right foot.
 struct RefinePoseParams {
@@ -90,7 +101,7 @@ struct RefinePoseOperands {
   const Tensor* object_points = nullptr;  // sequences x object_points x 3, object-local (when object_points > 0)
   Tensor* rotations = nullptr;            // rows x 55 x 9, local, updated
   Tensor* translations = nullptr;         // rows x 3, updated
-  Tensor* plan = nullptr;                 // rows x kRefinePlan scratch: per foot pin (3) and weight
+  Tensor* plan = nullptr;                 // rows x kRefinePlan: per foot pin x, z, weight, held row + 1
   Tensor* summary = nullptr;              // sequences x kRefineSummary
 };
 

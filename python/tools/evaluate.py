@@ -239,7 +239,8 @@ def pipeline_metrics(P: pl.Pipeline, body: Body, data, seq_ids, seed, fps, groun
 # ----------------------------------------------------------------------------------------------
 
 def run_engine(toho, model_path, requests, workdir, backend, engine_body=None, timeout=1800):
-    """Writes the requests file, runs `toho generate`, returns the exports (in request order)."""
+    """Writes the requests file, runs `toho generate --refine off` (the networks' motion, which the
+    PyTorch pipeline reproduces; stage 5 is C++ only), returns the exports (in request order)."""
     os.makedirs(workdir, exist_ok=True)
     path = os.path.join(workdir, "requests.jsonl")
     with open(path, "w") as f:
@@ -247,7 +248,7 @@ def run_engine(toho, model_path, requests, workdir, backend, engine_body=None, t
             f.write(pl.engine_request_line(q, workdir, f"request_{i}") + "\n")
     out = os.path.join(workdir, f"out_{backend}")
     cmd = [toho, "generate", "--model", model_path, "--requests", path, "--backend", backend, "--format", "npz,json",
-           "--out", out, "--force", "--quiet"]
+           "--out", out, "--force", "--quiet", "--refine", "off"]
     if engine_body:
         cmd += ["--body", engine_body]
     start = time.time()
@@ -739,7 +740,7 @@ def gate_main(args):
     os.makedirs(work, exist_ok=True)
     meshes, held = {}, []
     gate = Q.Gate()
-    body_flags = ["--body", args.engine_body] if args.engine_body else []
+    body_flags = (["--body", args.engine_body] if args.engine_body else []) + ["--refine", args.refine]
     if str(body.name) != "procedural" and not args.engine_body:
         print(f"note: the body is '{body.name}'; `toho generate` runs the procedural body unless --engine-body is given")
     report = {"mode": "gate", "model": model or "embedded default", "toho": toho, "body": args.body, "data": args.data,
@@ -1006,6 +1007,8 @@ def main(argv=None):
                     help="--gate: gate only the rows whose names match one of these comma-separated shell patterns "
                          "(e.g. 'A.*.accel_ratio,C.far.*'); the others are reported as notes (default: every row)")
     ap.add_argument("--quiet", action="store_true", help="--gate: no progress lines")
+    ap.add_argument("--refine", default="on", choices=["on", "off"],
+                    help="--gate: toho generate's stage 5 (default on, as toho generate; off: the networks' motion)")
     args = ap.parse_args(argv)
     if args.gate:
         return gate_main(args)
