@@ -73,17 +73,24 @@ int main(int argc, char** argv) {
     nlohmann::json out;
     out["model"] = {{"file", model_path}, {"inr_width", model.manifest.inr_width}, {"hyper_hidden", model.manifest.hyper_hidden}};
     out["frames_per_segment"] = frames;
+    out["cpu"] = toho::bench::host_cpu();
     for (const auto& name : backends) {
       const std::unique_ptr<toho::Backend> backend = toho::bench::make_backend(name, context, "generator_bench");
       if (context) out["device"] = context->caps().name;
       const toho::Generator generator(*backend, model, toho::procedural_body());
       for (uint32_t n : batches) {
         const auto requests = make_requests(model.manifest, n, frames, object);
-        double best = 1e30;
+        // Stage 5 on (toho generate's default) and off, alternating within one run so that the
+        // ratio is measured under the same load (this machine is shared).
+        double best = 1e30, best_raw = 1e30;
         toho::GenerateStats stats;
         uint64_t output_frames = 0;
+        toho::GenerateOptions raw;
+        raw.refine = false;
         for (int r = 0; r < repeats + 1; ++r) {  // the first run compiles pipelines and warms up
           const auto motions = generator.generate(requests, {}, &stats);
+          toho::GenerateStats raw_stats;
+          generator.generate(requests, raw, &raw_stats);
           if (r == 0) {
             for (const auto& g : motions) {
               if (!g.error.empty()) throw toho::Error(g.error);
@@ -92,6 +99,7 @@ int main(int argc, char** argv) {
             continue;
           }
           best = std::min(best, stats.seconds);
+          best_raw = std::min(best_raw, raw_stats.seconds);
         }
         toho::GenerateOptions profiled;
         profiled.profile_stages = true;
@@ -103,15 +111,19 @@ int main(int argc, char** argv) {
                                   {"seconds", best},
                                   {"requests_per_second", n / best},
                                   {"frames_per_second", static_cast<double>(output_frames) / best},
+                                  {"seconds_refine_off", best_raw},
+                                  {"refinement_cost", best / best_raw - 1.0},
                                   {"profiled_seconds",
                                    {{"stage1_object_sampler", split.stage_seconds[0]},
                                     {"stage2_bps_goal_net", split.stage_seconds[1]},
                                     {"stage3_inbetweening", split.stage_seconds[2]},
                                     {"stage4_markers_object", split.stage_seconds[3]},
+                                    {"stage5_refinement", split.stage_seconds[4]},
                                     {"read_back_and_output", split.output_seconds},
                                     {"total", split.seconds}}}});
         std::cerr << "generator_bench: " << name << " N=" << n << " " << n / best << " requests/s, "
-                  << static_cast<double>(output_frames) / best << " frames/s\n";
+                  << static_cast<double>(output_frames) / best << " frames/s, refinement +" << 100.0 * (best / best_raw - 1.0)
+                  << "%\n";
       }
     }
     std::cout << out.dump(2) << "\n";

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <optional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -33,6 +34,8 @@ const char* const kUpsampleHelp =
     "  --body FILE.npz       the SMPL-X body it was made with (default: the procedural body)\n"
     "  --object NAME|FILE    the object, for the .glb (default: the one the request named)\n"
     "  --backend B           vulkan, cpu or auto (default auto);  --device SELECTOR\n"
+    "  --refine on|off       stage 5 (docs/REFINEMENT.md; default: as the input was made, so that its\n"
+    "                        frames come back bit for bit)\n"
     "  --force               overwrite existing outputs\n"
     "  --quiet               no log;  --json  print a JSON summary on stdout\n";
 
@@ -43,6 +46,7 @@ struct Flags {
   double fps = 0;
   std::vector<std::filesystem::path> outputs;
   bool force = false, quiet = false, json_summary = false;
+  std::optional<bool> refine;  // default: as the input was made (source_refined)
 };
 
 Flags parse_flags(const std::vector<std::string>& args) {
@@ -73,6 +77,10 @@ Flags parse_flags(const std::vector<std::string>& args) {
       f.backend = checked_backend_kind(r.value(), flag);
     } else if (r.is("--device")) {
       f.device = r.value();
+    } else if (r.is("--refine")) {
+      const std::string mode = r.value();
+      if (mode != "on" && mode != "off") throw UsageError(flag + " must be on or off, not '" + mode + "'");
+      f.refine = mode == "on";
     } else if (r.is("--force")) {
       f.force = true;
     } else if (r.is("--quiet")) {
@@ -170,7 +178,9 @@ int upsample_command(const std::vector<std::string>& args) {
   if (log) std::cerr << "toho upsample: " << chosen.note << "\n";
   const Generator generator(*chosen.backend, model, body);
   GenerateStats stats;
-  const std::vector<GeneratedMotion> motions = generator.generate(std::span(&q, 1), {}, &stats);
+  GenerateOptions options;
+  options.refine = f.refine.value_or(source.refined);
+  const std::vector<GeneratedMotion> motions = generator.generate(std::span(&q, 1), options, &stats);
   const GeneratedMotion& g = motions[0];
   if (!g.error.empty()) throw Error("toho upsample: " + f.input + ": " + g.error);
 

@@ -176,6 +176,12 @@ foreach(backend cpu vulkan)
     ENVIRONMENT "TOHO_VALIDATION=1" PASS_REGULAR_EXPRESSION "generate checks passed"
     FAIL_REGULAR_EXPRESSION "validation (warning|error)")
 endforeach()
+foreach(backend cpu vulkan)
+  add_test(NAME cli.refine_${backend}
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/refine_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/refine_${backend} ${backend})
+  set_tests_properties(cli.refine_${backend} PROPERTIES ENVIRONMENT "TOHO_VALIDATION=1"
+    PASS_REGULAR_EXPRESSION "refine checks passed" FAIL_REGULAR_EXPRESSION "validation (warning|error)")
+endforeach()
 add_test(NAME cli.generate_requests_file
   COMMAND ${cli} generate --backend cpu --requests ${PROJECT_SOURCE_DIR}/tests/cli/requests.jsonl --out generate_jsonl
           --force --json --model ${CMAKE_CURRENT_BINARY_DIR}/cli_model.safetensors

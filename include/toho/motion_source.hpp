@@ -28,6 +28,7 @@ struct MotionSourceFile {
   // the approach shares is put back).
   std::array<std::vector<float>, 2> tau;
   uint32_t frames = 0;
+  bool refined = false;  // stage 5 ran (source_refined; files without the key were made before it existed)
 };
 
 // Reads and checks every key stages 3 and 4 need (shape, finite values, version); one

@@ -50,7 +50,7 @@ struct RefineSettings {
   float contact_off = 0.3f;
   float plant_height_on = 0.05f, plant_height_off = 0.08f;  // metres above the floor
   float plant_speed_on = 0.35f, plant_speed_off = 0.6f;     // metres per second, horizontal
-  float blend_seconds = 0.12f;  // the pin blends in and out over this time around a plant
+  float blend_seconds = 0.25f;  // the pin blends in and out over this time around a plant
   float reach_seconds = 0.5f;   // the hand's correction grows over the approach's last seconds
   float max_reach = 0.35f;      // a larger palm-to-surface gap at touch is corrected this far only
   uint32_t plan_grid = 32;      // plan grid rows per segment (RefinePiece::grid_rows)

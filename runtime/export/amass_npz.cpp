@@ -62,6 +62,7 @@ void add_source(NpzWriter& npz, const std::filesystem::path& path, const MotionE
   npz.add("source_sampler_output", std::vector<uint64_t>{m.keyframes.sampler_output.size()}, m.keyframes.sampler_output);
   npz.add("source_goal_output", std::vector<uint64_t>{2, m.keyframes.goal_output.size() / 2}, m.keyframes.goal_output);
   if (!input.source.request_json.empty()) npz.add_string("source_request", input.source.request_json);
+  npz.add("source_refined", std::vector<uint64_t>{}, std::vector<int32_t>{m.refinement ? 1 : 0});
 }
 
 }  // namespace

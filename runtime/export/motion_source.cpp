@@ -97,6 +97,7 @@ MotionSourceFile read_motion_source(const std::filesystem::path& path) {
   s.model_fingerprint = r.text("source_model_fingerprint");
   s.body_name = r.text("source_body");
   if (r.has("source_request")) s.request_json = r.text("source_request");
+  if (r.has("source_refined")) s.refined = r.ints("source_refined", 1)[0] != 0;
   GenerateRequest& q = s.request;
   q.task = r.text("source_task");
   const std::vector<float> betas = r.floats("betas", std::vector<uint64_t>{kBodyShapes});
