@@ -55,7 +55,7 @@ def main():
             "source_body": ("<U", ()), "source_task": ("<U", ()), "source_start_pose": ("<f4", (55, 6)),
             "source_start_translation": ("<f4", (3,)), "source_object_rotation": ("<f4", (3, 3)),
             "source_object_translation": ("<f4", (3,)), "source_durations": ("<f8", (2,)),
-            "source_sampler_output": ("<f4", (9,)), "source_request": ("<U", ()),
+            "source_sampler_output": ("<f4", (9,)), "source_request": ("<U", ()), "source_refined": ("<i4", ()),
         })
 
     problems = []
