@@ -9,6 +9,18 @@
 
 namespace toho::testing {
 
+// Host values into a new tensor of `backend`, and a tensor's values back.
+inline Tensor upload_to(Backend& backend, std::span<const float> values) {
+  Tensor t = backend.create_tensor(values.size());
+  backend.write(t, values);
+  return t;
+}
+inline std::vector<float> download_from(Backend& backend, const Tensor& t) {
+  std::vector<float> values(t.size());
+  backend.read(t, values);
+  return values;
+}
+
 class BackendTest : public VulkanTest, public ::testing::WithParamInterface<BackendKind> {
  protected:
   void SetUp() override {
@@ -19,16 +31,8 @@ class BackendTest : public VulkanTest, public ::testing::WithParamInterface<Back
     backend_.reset();
     VulkanTest::TearDown();
   }
-  Tensor upload(std::span<const float> values) {
-    Tensor t = backend_->create_tensor(values.size());
-    backend_->write(t, values);
-    return t;
-  }
-  std::vector<float> download(const Tensor& t) {
-    std::vector<float> values(t.size());
-    backend_->read(t, values);
-    return values;
-  }
+  Tensor upload(std::span<const float> values) { return upload_to(*backend_, values); }
+  std::vector<float> download(const Tensor& t) { return download_from(*backend_, t); }
   std::unique_ptr<Backend> backend_;
 };
 

@@ -81,16 +81,8 @@ Scene make_scene(const std::vector<std::pair<uint32_t, uint32_t>>& shape) {
   // Joints, transforms and markers of those frames.
   auto cpu = make_cpu_backend();
   BodyRig rig(*cpu, procedural_body());
-  auto up = [&](std::span<const float> v) {
-    Tensor t = cpu->create_tensor(v.size());
-    cpu->write(t, v);
-    return t;
-  };
-  auto down = [&](const Tensor& t) {
-    std::vector<float> v(t.size());
-    cpu->read(t, v);
-    return v;
-  };
+  auto up = [&](std::span<const float> v) { return upload_to(*cpu, v); };
+  auto down = [&](const Tensor& t) { return download_from(*cpu, t); };
   const BodyShapes shapes = rig.shape(up(s.betas), s.sequences, false);
   std::vector<InrPiece> pieces;
   for (const RefinePiece& p : s.pieces) {
@@ -126,16 +118,8 @@ struct Refined {
 
 // refine_pose, the body posed again, attach_object: all on `backend`.
 Refined refine(Backend& backend, const Scene& s, RefineSettings settings = {}) {
-  auto up = [&](std::span<const float> v) {
-    Tensor t = backend.create_tensor(v.size());
-    backend.write(t, v);
-    return t;
-  };
-  auto down = [&](const Tensor& t) {
-    std::vector<float> v(t.size());
-    backend.read(t, v);
-    return v;
-  };
+  auto up = [&](std::span<const float> v) { return upload_to(backend, v); };
+  auto down = [&](const Tensor& t) { return download_from(backend, t); };
   const Tensor joints = up(s.joints), transforms = up(s.transforms), markers = up(s.markers), contacts = up(s.contacts),
                time = up(s.time), touch = up(s.touch_objects), sampler = up(s.sampler_out), points = up(s.object_points);
   Tensor rotations = up(s.rotations), translations = up(s.translations);

@@ -6,7 +6,7 @@
 #include "runtime/motion_math.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
-#include "tests/vulkan_fixture.hpp"
+#include "tests/backend_fixture.hpp"
 
 namespace toho::testing {
 namespace {
@@ -62,16 +62,8 @@ struct Outputs {
 // back with segment_to_canonical (two rows per segment: its start and end keyframes).
 Outputs run(Backend& backend, const Inputs& in, uint32_t goal_stride) {
   const uint32_t n = in.requests;
-  auto up = [&](std::span<const float> v) {
-    Tensor t = backend.create_tensor(v.size());
-    backend.write(t, v);
-    return t;
-  };
-  auto down = [&](const Tensor& t) {
-    std::vector<float> v(t.size());
-    backend.read(t, v);
-    return v;
-  };
+  auto up = [&](std::span<const float> v) { return upload_to(backend, v); };
+  auto down = [&](const Tensor& t) { return download_from(backend, t); };
   const Tensor sampler_out = up(in.sampler_out), initial = up(in.initial), goal_out = up(in.goal_out),
                start = up(in.start), rest = up(in.rest_joints);
   Tensor goal_input = up(in.goal_input), bps_rotations = backend.create_tensor(2ull * n * 9);
