@@ -467,6 +467,39 @@ class TrainAndExport(unittest.TestCase):
         _, _, raw = read_safetensors(out)
         self.assertEqual({v[0] for v in raw.values()}, {"F16"})
 
+    def test_warm_start_goes_on_from_the_file(self):
+        """--init-inbetween: 0 steps export the file's inbetweener as it was; a file whose
+        inbetween section differs is refused by name."""
+        fx = _Fixture.get()
+        from toho_train import train
+        first = os.path.join(fx.tmp.name, "first.safetensors")
+        again = os.path.join(fx.tmp.name, "again.safetensors")
+        common = ["--data", fx.data_path, "--body", fx.body_path, "--preset", "tiny", "--threads", "1",
+                  "--minutes", "5", "--dtype", "F32"]
+        with contextlib.redirect_stdout(io.StringIO()):
+            train.main(common + ["--out", first, "--steps", "3", "--split", "0,0,1"])
+            train.main(common + ["--out", again, "--steps", "0", "--split", "0,0,1", "--init-inbetween", first,
+                                 "--lr", "inbetween=1e-4", "--warmup-steps", "10"])
+        a, b = M.Model.load(first).inbetween.state_dict(), M.Model.load(again).inbetween.state_dict()
+        self.assertEqual(sorted(a), sorted(b))
+        for name in a:
+            self.assertTrue(torch.equal(a[name], b[name]), name)
+        with open(again + ".train.json") as f:
+            summary = json.load(f)
+        self.assertEqual(summary["learning_rates"]["inbetween"], 1e-4)
+        self.assertTrue(summary["init_inbetween"].endswith("first.safetensors"))
+        with self.assertRaisesRegex(ValueError, "--init-inbetween .*inbetween section"):
+            with contextlib.redirect_stdout(io.StringIO()):
+                train.main(common + ["--out", again, "--steps", "0", "--split", "0,0,1", "--init-inbetween", first,
+                                     "--time-frequencies", "3"])
+
+    def test_learning_rates(self):
+        from toho_train.train import parse_learning_rates
+        self.assertEqual(parse_learning_rates("inbetween=2e-4, goal=1e-3"), {"inbetween": 2e-4, "goal_net": 1e-3})
+        for bad in ("inbetween", "nets=1e-3", "inbetween=0", "inbetween=-1", "inbetween=inf"):
+            with self.assertRaises(ValueError, msg=bad):
+                parse_learning_rates(bad)
+
     def test_split(self):
         from toho_train.train import parse_split
         self.assertEqual(parse_split("1,1,2"), {"object_sampler": 0.25, "goal_net": 0.25, "inbetween": 0.5})
