@@ -889,6 +889,26 @@ def gate_main(args):
             gate.add("B.object_still_mm", 1000 * max(B["still"]), "object_still_mm")
             gate.add("B.airborne_frames", B["air"], "airborne_frames",
                      note=f"all runs; ground truth {B['gt_air']} (30 fps frame counts)")
+        # --- R. stage 5's own figures (toho generate's "refinement", held-out requests at 30 fps) ----
+        refined = []
+        for i in range(1, len(lines)):
+            try:
+                with open(os.path.join(work, "out_fps30", f"request_{i}.json")) as f:
+                    figures = json.load(f).get("refinement")
+            except (OSError, ValueError):
+                figures = None
+            if figures:
+                refined.append(figures)
+        report["refinement"] = refined
+        if refined:
+            for key, unit, worst in (("foot_slide_cm", "cm", max), ("lowest_foot_cm", "cm", min),
+                                     ("palm_gap_cm", "cm", max), ("object_error_cm", "cm", max),
+                                     ("object_error_degrees", "deg", max)):
+                before = [r[key][0] for r in refined]
+                after = [r[key][1] for r in refined]
+                gate.note(f"R.{key}", f"{len(refined)} held-out requests, 30 fps: before mean {np.mean(before):.3g}, "
+                          f"worst {worst(before):.3g}; after mean {np.mean(after):.3g}, worst {worst(after):.3g}",
+                          float(np.mean(after)), unit)
         # --- C. scenarios -------------------------------------------------------------------------
         scen_details = {}
         for i, (sname, d, mesh, what) in enumerate(scenarios):
