@@ -42,6 +42,7 @@ layout(push_constant) uniform RefinePosePush {
   float blend_seconds;
   float reach_seconds;
   float max_reach;
+  float max_lean;
 } pc;
 
 uint byte_of(uint word, uint i) { return (word >> (8u * i)) & 0xffu; }
@@ -266,12 +267,37 @@ void main() {
   for (uint i = 0u; i < rows; ++i) {
     const uint row = first + i;
     const float t = times[row];
+    const mat3 root = world_rotation(row, 0u);
+    // The hand: the gap grows over the approach's last reach_seconds, the residual over the
+    // manipulation; where the arm cannot reach its target, the body leans (moves) towards it.
+    float r = 0.0, s = 0.0;
+    if (hand) {
+      if (i >= approach_rows) {
+        r = 1.0;
+        s = t_end > t_touch ? smoothstep(0.0, 1.0, (t - t_touch) / (t_end - t_touch)) : 0.0;
+      } else if (pc.reach_seconds > 0.0) {
+        r = smoothstep(0.0, 1.0, (t - (t_touch - pc.reach_seconds)) / pc.reach_seconds);
+      } else {
+        r = t >= t_touch ? 1.0 : 0.0;
+      }
+    }
+    const bool arm_moves = hand && (r > 0.0 || s > 0.0);
+    vec3 wrist_target = vec3(0.0), lean = vec3(0.0);
+    if (arm_moves) {
+      wrist_target = joint(row, wrist) + r * gap + s * spread_t;
+      const vec3 reach = wrist_target - joint(row, shoulder);
+      const float arm = length(joint(row, elbow) - joint(row, shoulder)) + length(joint(row, wrist) - joint(row, elbow));
+      const float excess = length(reach) - 0.98 * arm;
+      if (feet && excess > 0.0 && length(reach.xz) > 1e-4) {  // the legs keep the feet where they were
+        const vec2 towards = normalize(reach.xz) * min(excess, pc.max_lean);
+        lean = vec3(towards.x, 0.0, towards.y);
+      }
+    }
     // Feet: each ankle's target and how far the pelvis must come down for it.
     vec3 ankle_target[2];
     mat3 ankle_world[2];
     float drop = 0.0;
-    bool legs_move = false;
-    const mat3 root = world_rotation(row, 0u);
+    bool legs_move = lean != vec3(0.0);
     for (uint foot = 0u; foot < 2u && feet; ++foot) {
       const vec3 c = joint(row, ankle[foot]);
       const float lowest = lowest_foot_marker(row, foot, foot_first);
@@ -295,8 +321,9 @@ void main() {
       target.y = max(target.y, c.y - lowest);
       ankle_target[foot] = target;
       if (w > 0.0 || lowest < 0.0) legs_move = true;
-      const vec3 a = joint(row, hip[foot]);
-      const float reach = length(joint(row, knee[foot]) - a) + length(c - joint(row, knee[foot])) - 2e-3;
+      const vec3 a = joint(row, hip[foot]) + lean;
+      const float reach = length(joint(row, knee[foot]) - joint(row, hip[foot])) +
+                          length(c - joint(row, knee[foot])) - 2e-3;
       const vec3 d = target - a;
       const float across = dot(d.xz, d.xz);
       if (dot(d, d) > reach * reach) {
@@ -305,25 +332,14 @@ void main() {
       }
     }
     drop = clamp(drop, 0.0, 0.3);
-    // The hand: the gap grows over the approach's last reach_seconds, the residual over the manipulation.
-    float r = 0.0, s = 0.0;
-    if (hand) {
-      if (i >= approach_rows) {
-        r = 1.0;
-        s = t_end > t_touch ? smoothstep(0.0, 1.0, (t - t_touch) / (t_end - t_touch)) : 0.0;
-      } else if (pc.reach_seconds > 0.0) {
-        r = smoothstep(0.0, 1.0, (t - (t_touch - pc.reach_seconds)) / pc.reach_seconds);
-      } else {
-        r = t >= t_touch ? 1.0 : 0.0;
-      }
-    }
-    const bool arm_moves = hand && (r > 0.0 || s > 0.0);
     if (!legs_move && drop == 0.0 && !arm_moves) continue;
-    const vec3 down = vec3(0.0, drop, 0.0);
-    translations[row * 3u + 1u] -= drop;
+    const vec3 shift = lean - vec3(0.0, drop, 0.0);
+    translations[row * 3u] += shift.x;
+    translations[row * 3u + 1u] += shift.y;
+    translations[row * 3u + 2u] += shift.z;
     for (uint foot = 0u; foot < 2u && feet && (legs_move || drop > 0.0); ++foot) {
-      const vec3 a = joint(row, hip[foot]) - down, b = joint(row, knee[foot]) - down;
-      const vec3 c = joint(row, ankle[foot]) - down;
+      const vec3 a = joint(row, hip[foot]) + shift, b = joint(row, knee[foot]) + shift;
+      const vec3 c = joint(row, ankle[foot]) + shift;
       mat3 root_turn, mid_turn;
       two_bone_ik(a, b, c, ankle_target[foot], root * vec3(0.0, 0.0, 1.0), root_turn, mid_turn);
       const mat3 g_hip = root_turn * world_rotation(row, hip[foot]);
@@ -333,11 +349,10 @@ void main() {
       store_local(row, ankle[foot], transpose(g_knee) * ankle_world[foot]);
     }
     if (arm_moves) {
-      const vec3 a = joint(row, shoulder) - down, b = joint(row, elbow) - down, c = joint(row, wrist) - down;
-      const vec3 target = joint(row, wrist) + r * gap + s * spread_t;
+      const vec3 a = joint(row, shoulder) + shift, b = joint(row, elbow) + shift, c = joint(row, wrist) + shift;
       const mat3 wrist_world = partial_rotation(spread_r, s) * world_rotation(row, wrist);
       mat3 root_turn, mid_turn;
-      two_bone_ik(a, b, c, target, root * vec3(0.0, 0.0, -1.0), root_turn, mid_turn);
+      two_bone_ik(a, b, c, wrist_target, root * vec3(0.0, 0.0, -1.0), root_turn, mid_turn);
       const mat3 parent = world_rotation(row, arm_parent);
       const mat3 g_shoulder = root_turn * world_rotation(row, shoulder);
       const mat3 g_elbow = mid_turn * root_turn * world_rotation(row, elbow);

@@ -206,11 +206,36 @@ void refine_request(const RequestView& v, const RefinePiece& piece) {
   for (uint32_t i = 0; i < rows; ++i) {
     const uint32_t row = first + i;
     const float t = v.a.time[row];
+    const glm::mat3 root = v.world_rotation(row, 0);
+    float r = 0.0f, s = 0.0f;
+    if (hand) {
+      if (i >= piece.approach_rows) {
+        r = 1.0f;
+        s = t_end > t_touch ? smoothstep((t - t_touch) / (t_end - t_touch)) : 0.0f;
+      } else if (st.reach_seconds > 0.0f) {
+        r = smoothstep((t - (t_touch - st.reach_seconds)) / st.reach_seconds);
+      } else {
+        r = t >= t_touch ? 1.0f : 0.0f;
+      }
+    }
+    const bool arm_moves = hand && (r > 0.0f || s > 0.0f);
+    glm::vec3 wrist_target(0.0f), lean(0.0f);
+    if (arm_moves) {
+      wrist_target = v.joint(row, rig.wrist) + r * gap + s * spread_t;
+      const glm::vec3 reach = wrist_target - v.joint(row, rig.shoulder);
+      const float arm = glm::length(v.joint(row, rig.elbow) - v.joint(row, rig.shoulder)) +
+                        glm::length(v.joint(row, rig.wrist) - v.joint(row, rig.elbow));
+      const float excess = glm::length(reach) - 0.98f * arm;
+      const glm::vec2 across(reach.x, reach.z);
+      if (feet && excess > 0.0f && glm::length(across) > 1e-4f) {
+        const glm::vec2 towards = glm::normalize(across) * std::min(excess, st.max_lean);
+        lean = glm::vec3(towards.x, 0.0f, towards.y);
+      }
+    }
     glm::vec3 ankle_target[2];
     glm::mat3 ankle_world[2];
     float drop = 0.0f;
-    bool legs_move = false;
-    const glm::mat3 root = v.world_rotation(row, 0);
+    bool legs_move = lean != glm::vec3(0.0f);
     for (uint32_t foot = 0; foot < 2 && feet; ++foot) {
       const glm::vec3 c = v.joint(row, rig.ankle[foot]);
       const float lowest = v.lowest_foot_marker(row, foot);
@@ -233,9 +258,9 @@ void refine_request(const RequestView& v, const RefinePiece& piece) {
       target.y = std::max(target.y, c.y - lowest);
       ankle_target[foot] = target;
       if (w > 0.0f || lowest < 0.0f) legs_move = true;
-      const glm::vec3 a = v.joint(row, rig.hip[foot]);
+      const glm::vec3 a = v.joint(row, rig.hip[foot]) + lean;
       const glm::vec3 knee = v.joint(row, rig.knee[foot]);
-      const float reach = glm::length(knee - a) + glm::length(c - knee) - 2e-3f;
+      const float reach = glm::length(knee - v.joint(row, rig.hip[foot])) + glm::length(c - knee) - 2e-3f;
       const glm::vec3 d = target - a;
       const float across = d.x * d.x + d.z * d.z;
       if (glm::dot(d, d) > reach * reach) {
@@ -243,24 +268,15 @@ void refine_request(const RequestView& v, const RefinePiece& piece) {
       }
     }
     drop = std::clamp(drop, 0.0f, 0.3f);
-    float r = 0.0f, s = 0.0f;
-    if (hand) {
-      if (i >= piece.approach_rows) {
-        r = 1.0f;
-        s = t_end > t_touch ? smoothstep((t - t_touch) / (t_end - t_touch)) : 0.0f;
-      } else if (st.reach_seconds > 0.0f) {
-        r = smoothstep((t - (t_touch - st.reach_seconds)) / st.reach_seconds);
-      } else {
-        r = t >= t_touch ? 1.0f : 0.0f;
-      }
-    }
-    const bool arm_moves = hand && (r > 0.0f || s > 0.0f);
     if (!legs_move && drop == 0.0f && !arm_moves) continue;
-    const glm::vec3 down(0.0f, drop, 0.0f);
-    v.a.translations[uint64_t{row} * 3 + 1] -= drop;
+    const glm::vec3 shift = lean - glm::vec3(0.0f, drop, 0.0f);
+    float* translation = v.a.translations + uint64_t{row} * 3;
+    translation[0] += shift.x;
+    translation[1] += shift.y;
+    translation[2] += shift.z;
     for (uint32_t foot = 0; foot < 2 && feet && (legs_move || drop > 0.0f); ++foot) {
-      const glm::vec3 a = v.joint(row, rig.hip[foot]) - down, b = v.joint(row, rig.knee[foot]) - down;
-      const glm::vec3 c = v.joint(row, rig.ankle[foot]) - down;
+      const glm::vec3 a = v.joint(row, rig.hip[foot]) + shift, b = v.joint(row, rig.knee[foot]) + shift;
+      const glm::vec3 c = v.joint(row, rig.ankle[foot]) + shift;
       glm::mat3 root_turn, mid_turn;
       two_bone_ik(a, b, c, ankle_target[foot], root * glm::vec3(0.0f, 0.0f, 1.0f), root_turn, mid_turn);
       const glm::mat3 g_hip = root_turn * v.world_rotation(row, rig.hip[foot]);
@@ -270,12 +286,11 @@ void refine_request(const RequestView& v, const RefinePiece& piece) {
       v.store_local(row, rig.ankle[foot], glm::transpose(g_knee) * ankle_world[foot]);
     }
     if (arm_moves) {
-      const glm::vec3 a = v.joint(row, rig.shoulder) - down, b = v.joint(row, rig.elbow) - down;
-      const glm::vec3 c = v.joint(row, rig.wrist) - down;
-      const glm::vec3 target = v.joint(row, rig.wrist) + r * gap + s * spread_t;
+      const glm::vec3 a = v.joint(row, rig.shoulder) + shift, b = v.joint(row, rig.elbow) + shift;
+      const glm::vec3 c = v.joint(row, rig.wrist) + shift;
       const glm::mat3 wrist_world = partial_rotation(spread_r, s) * v.world_rotation(row, rig.wrist);
       glm::mat3 root_turn, mid_turn;
-      two_bone_ik(a, b, c, target, root * glm::vec3(0.0f, 0.0f, -1.0f), root_turn, mid_turn);
+      two_bone_ik(a, b, c, wrist_target, root * glm::vec3(0.0f, 0.0f, -1.0f), root_turn, mid_turn);
       const glm::mat3 parent = v.world_rotation(row, rig.arm_parent);
       const glm::mat3 g_shoulder = root_turn * v.world_rotation(row, rig.shoulder);
       const glm::mat3 g_elbow = mid_turn * root_turn * v.world_rotation(row, rig.elbow);

@@ -8,9 +8,9 @@ struct RefinePosePushConstants {  // kernels/refine_pose.comp
   uint32_t pieces_count, marker_stride, object_points_count, sampler_row_stride, flags;
   uint32_t legs, legs_arm, arm_markers;  // joint and marker ids, a byte each
   float contact_on, contact_off, plant_height_on, plant_height_off, plant_speed_on, plant_speed_off;
-  float blend_seconds, reach_seconds, max_reach;
+  float blend_seconds, reach_seconds, max_reach, max_lean;
 };
-static_assert(sizeof(RefinePosePushConstants) == 68);
+static_assert(sizeof(RefinePosePushConstants) == 72);
 
 struct AttachObjectPushConstants {  // kernels/attach_object.comp
   uint32_t wrist, piece_base;

@@ -46,7 +46,7 @@ void validate_refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o
                                     {s.plant_height_on, "plant_height_on"}, {s.plant_height_off, "plant_height_off"},
                                     {s.plant_speed_on, "plant_speed_on"}, {s.plant_speed_off, "plant_speed_off"},
                                     {s.blend_seconds, "blend_seconds"}, {s.reach_seconds, "reach_seconds"},
-                                    {s.max_reach, "max_reach"}}) {
+                                    {s.max_reach, "max_reach"}, {s.max_lean, "max_lean"}}) {
     if (!std::isfinite(value) || value < 0.0f) fail(op, std::string("settings.") + what + " must be finite and >= 0");
   }
   if (s.contact_off > s.contact_on) fail(op, "settings.contact_off must not exceed contact_on");

@@ -413,7 +413,8 @@ void VulkanBackend::refine_pose(const RefinePoseParams& p, const RefinePoseOpera
                                      s.plant_speed_off,
                                      s.blend_seconds,
                                      s.reach_seconds,
-                                     s.max_reach};
+                                     s.max_reach,
+                                     s.max_lean};
   stream_.dispatch(pipeline, bindings, bytes_of(push),
                    {ceil_div(static_cast<uint64_t>(p.pieces.size()), kRefineWorkgroup), 1, 1});
   keep_alive({o.joints, o.transforms, o.markers, o.contacts, o.time, o.touch_objects, o.sampler_out, points,

@@ -53,6 +53,7 @@ struct RefineSettings {
   float blend_seconds = 0.25f;  // the pin blends in and out over this time around a plant
   float reach_seconds = 0.5f;   // the hand's correction grows over the approach's last seconds
   float max_reach = 0.35f;      // a larger palm-to-surface gap at touch is corrected this far only
+  float max_lean = 0.15f;       // the body moves at most this far towards a wrist target the arm cannot reach
   uint32_t plan_grid = 32;      // plan grid rows per segment (RefinePiece::grid_rows)
 };
 
@@ -70,7 +71,9 @@ struct RefineSettings {
 //     manipulation; the object's final pose, carried rigidly by that wrist, is compared with
 //     stage 1's target, and the residual rotation (about the wrist) and translation are spread
 //     over the manipulation with smoothstep(τ);
-//  4. two-bone IK (hip-knee-ankle, shoulder-elbow-wrist) to those targets, the bend plane kept,
+//  4. where the wrist's target is beyond the arm, the body moves horizontally towards it by the
+//     excess (at most max_lean; only with the feet on, whose IK keeps them where they were);
+//  5. two-bone IK (hip-knee-ankle, shoulder-elbow-wrist) to those targets, the bend plane kept,
 //     the ankles' and the wrist's world rotations kept (the wrist's turned by the residual).
 // The frames' rotations and translations are updated in place (the grid's are not); rows no
 // correction reaches are unchanged. `plan` gets per frame and grid row the pin, weight and held
