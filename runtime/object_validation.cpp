@@ -13,6 +13,15 @@ namespace {
 
 }  // namespace
 
+void check_object_pose_operands(std::string_view op, const Tensor* touch_objects, const Tensor* rotations,
+                                const Tensor* translations, uint32_t rows, uint32_t sequences, const void* backend,
+                                std::string_view name) {
+  check_operand(op, touch_objects, "touch_objects", uint64_t{sequences} * 12, backend, name);
+  check_operand(op, rotations, "rotations", uint64_t{rows} * 9, backend, name);
+  check_operand(op, translations, "translations", uint64_t{rows} * 3, backend, name);
+  if (rotations->storage() == translations->storage()) fail(op, "rotations and translations must differ");
+}
+
 void validate_bps(const BpsParams& p, const BpsOperands& o, const void* backend, std::string_view name) {
   constexpr std::string_view op = "bps_encode";
   if (p.requests == 0 || p.points == 0 || p.basis_points == 0) fail(op, "requests, points and basis_points must be > 0");
@@ -41,10 +50,7 @@ uint32_t validate_object_motion(const ObjectMotionParams& p, const ObjectMotionO
   const uint32_t largest = check_pieces(op, p.pieces, p.rows, p.sequences);
   check_32bit(op, uint64_t{p.rows} * p.marker_stride * 3, "markers");
   check_operand(op, o.markers, "markers", uint64_t{p.rows} * p.marker_stride * 3, backend, name);
-  check_operand(op, o.touch_objects, "touch_objects", uint64_t{p.sequences} * 12, backend, name);
-  check_operand(op, o.rotations, "rotations", uint64_t{p.rows} * 9, backend, name);
-  check_operand(op, o.translations, "translations", uint64_t{p.rows} * 3, backend, name);
-  if (o.rotations->storage() == o.translations->storage()) fail(op, "rotations and translations must differ");
+  check_object_pose_operands(op, o.touch_objects, o.rotations, o.translations, p.rows, p.sequences, backend, name);
   return largest;
 }
 

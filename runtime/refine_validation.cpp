@@ -5,6 +5,7 @@
 #include <string>
 
 #include "runtime/inr_validation.hpp"
+#include "runtime/object_validation.hpp"
 #include "runtime/tensor_storage.hpp"
 #include "toho/body.hpp"
 #include "toho/error.hpp"
@@ -112,10 +113,7 @@ uint32_t validate_attach_object(const AttachObjectParams& p, const AttachObjectO
   check_32bit(op, uint64_t{p.rows} * kBodyJoints * 12, "transforms");
   check_operand(op, o.joints, "joints", uint64_t{p.rows} * kBodyJoints * 3, backend, name);
   check_operand(op, o.transforms, "transforms", uint64_t{p.rows} * kBodyJoints * 12, backend, name);
-  check_operand(op, o.touch_objects, "touch_objects", uint64_t{p.sequences} * 12, backend, name);
-  check_operand(op, o.rotations, "rotations", uint64_t{p.rows} * 9, backend, name);
-  check_operand(op, o.translations, "translations", uint64_t{p.rows} * 3, backend, name);
-  if (o.rotations->storage() == o.translations->storage()) fail(op, "rotations and translations must differ");
+  check_object_pose_operands(op, o.touch_objects, o.rotations, o.translations, p.rows, p.sequences, backend, name);
   return largest;
 }
 
