@@ -2,6 +2,10 @@
 // Stage 5 (include/toho/refine_ops.hpp, AttachObjectParams): the object rigid in the right
 // wrist's frame from the touch frame on, one invocation per frame of a manipulation piece (its
 // first row is the touch frame). Mirrored by cpu_attach_object in runtime/cpu_refine_ops.cpp.
+#extension GL_GOOGLE_include_directive : require
+
+#include "rotation.glsl"
+
 layout(local_size_x = 64) in;
 
 const uint J = 55u;  // kBodyJoints
@@ -43,7 +47,9 @@ void main() {
                         vec3(touch_objects[to + 2u], touch_objects[to + 5u], touch_objects[to + 8u]));
   const vec3 t_1 = vec3(touch_objects[to + 9u], touch_objects[to + 10u], touch_objects[to + 11u]);
   const mat3 carry = world_rotation(row, pc.wrist) * transpose(world_rotation(touch, pc.wrist));
-  const mat3 r = carry * r_1;
+  // Projected back onto the rotations (through its quaternion): the product of two FK chains
+  // drifts from orthonormal by ~1e-6, which axis-angle exports would amplify.
+  const mat3 r = transpose(rows_from_quaternion(quaternion_from_rows(transpose(carry * r_1))));
   const vec3 t = carry * (t_1 - joint(touch, pc.wrist)) + joint(row, pc.wrist);
   for (uint i = 0u; i < 3u; ++i) {
     rotations[row * 9u + 3u * i] = r[0][i];

@@ -333,7 +333,10 @@ void cpu_attach_object(const AttachObjectParams& p, const float* joints, const f
     const Row& r = rows[static_cast<size_t>(n)];
     const float* to = touch_objects + uint64_t{r.sequence} * 12;
     const glm::mat3 carry = world_rotation(r.row) * glm::transpose(world_rotation(r.touch));
-    to_rows(carry * from_rows(to), rotations + uint64_t{r.row} * 9);
+    Rotation carried;
+    to_rows(carry * from_rows(to), carried.data());
+    const Rotation projected = rotation_from_quaternion(quaternion_from_rotation(carried));
+    std::copy(projected.begin(), projected.end(), rotations + uint64_t{r.row} * 9);
     const glm::vec3 t = carry * (glm::vec3(to[9], to[10], to[11]) - joint(r.touch)) + joint(r.row);
     float* out = translations + uint64_t{r.row} * 3;
     out[0] = t.x;

@@ -110,7 +110,8 @@ struct RefinePoseOperands {
 
 // For each piece (a manipulation: its first row is the touch frame 1), with W = the wrist's
 // world transform (rotation from `transforms`, position from `joints`):
-//   rot_n = W_n.R W_1.R^T rot_1,   t_n = W_n.R W_1.R^T (t_1 - W_1.p) + W_n.p.
+//   rot_n = W_n.R W_1.R^T rot_1 (projected onto the rotations through its quaternion),
+//   t_n = W_n.R W_1.R^T (t_1 - W_1.p) + W_n.p.
 struct AttachObjectParams {
   std::span<const InrPiece> pieces;
   uint32_t rows = 0;
