@@ -153,9 +153,7 @@ Flags parse_flags(const std::vector<std::string>& args) {
     } else if (r.is("--seed")) {
       f.defaults.seed = parse_count(r.value(), flag, ~0ull >> 1);
     } else if (r.is("--refine")) {
-      const std::string mode = r.value();
-      if (mode != "on" && mode != "off") throw UsageError(flag + " must be on or off, not '" + mode + "'");
-      f.refine = mode == "on";
+      f.refine = r.on_off();
     } else if (r.is("--temperature")) {
       const auto v = parse_floats(r.value(), flag, 1, 1);
       if (v[0] < 0) throw UsageError(flag + " must be >= 0");

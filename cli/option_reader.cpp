@@ -31,6 +31,12 @@ const std::string& OptionReader::value() {
   return args_[next_++];
 }
 
+bool OptionReader::on_off() {
+  const std::string& mode = value();
+  if (mode != "on" && mode != "off") throw UsageError(command_ + ": " + arg() + " must be on or off, not '" + mode + "'");
+  return mode == "on";
+}
+
 void OptionReader::unknown() const { throw UsageError(command_ + ": unknown option '" + arg() + "'" + unknown_hint_); }
 
 void refuse_overwrite(const std::string& command, const std::filesystem::path& path, bool force) {

@@ -25,6 +25,8 @@ class OptionReader {
   bool take_positional(std::string& into) const;
   // Consumes the argument after the current option as its value.
   const std::string& value();
+  // Consumes the value of an on|off option; any other value is a UsageError naming it.
+  bool on_off();
   // Throws the unknown-option UsageError for the current argument.
   [[noreturn]] void unknown() const;
 

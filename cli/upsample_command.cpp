@@ -78,9 +78,7 @@ Flags parse_flags(const std::vector<std::string>& args) {
     } else if (r.is("--device")) {
       f.device = r.value();
     } else if (r.is("--refine")) {
-      const std::string mode = r.value();
-      if (mode != "on" && mode != "off") throw UsageError(flag + " must be on or off, not '" + mode + "'");
-      f.refine = mode == "on";
+      f.refine = r.on_off();
     } else if (r.is("--force")) {
       f.force = true;
     } else if (r.is("--quiet")) {
