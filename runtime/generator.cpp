@@ -76,6 +76,31 @@ Tensor upload(Backend& backend, std::span<const float> values) {
   return t;
 }
 
+// Seconds from the request's start of a frame at τ of its segment.
+float frame_time(const GenerateRequest& q, bool manipulation, float tau) {
+  return static_cast<float>(manipulation ? q.approach.duration_seconds + tau * q.manipulation.duration_seconds
+                                         : tau * q.approach.duration_seconds);
+}
+
+// Stage 5's plan grid rows per segment (at least 2), 0 without it.
+uint32_t plan_grid_rows(const GenerateOptions& options) {
+  return options.refine ? std::max(2u, options.refine_settings.plan_grid) : 0;
+}
+
+// The chunk's object points, `points` per request (the most any has): shorter clouds repeat
+// their first point, which leaves every nearest distance as it is.
+std::vector<float> padded_object_points(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
+                                        uint32_t points) {
+  std::vector<float> all_points;
+  all_points.reserve(uint64_t{chunk.size()} * points * 3);
+  for (const Prepared& p : chunk) {
+    const auto& pts = requests[p.index].object->points;
+    all_points.insert(all_points.end(), pts.begin(), pts.end());
+    for (size_t k = pts.size() / 3; k < points; ++k) all_points.insert(all_points.end(), pts.begin(), pts.begin() + 3);
+  }
+  return all_points;
+}
+
 std::vector<float> read(Backend& backend, const Tensor& t) {
   std::vector<float> values(t.size());
   backend.read(t, values);
@@ -301,17 +326,11 @@ Tensor Generator::Impl::record_goal_net(std::span<const Prepared> chunk, std::sp
     std::copy(p.object_rotation.begin(), p.object_rotation.end(), bps_rotations.begin() + 9 * (&p - chunk.data()));
     points = std::max(points, static_cast<uint32_t>(requests[p.index].object->point_count()));
   }
-  // Every row gets `points` points: shorter clouds repeat their first point, which leaves
-  // each minimum distance as it is.
-  std::vector<float> all_points;
-  all_points.reserve(2ull * n * points * 3);
-  for (int block = 0; block < 2; ++block) {
-    for (const Prepared& p : chunk) {
-      const auto& pts = requests[p.index].object->points;
-      all_points.insert(all_points.end(), pts.begin(), pts.end());
-      for (size_t k = pts.size() / 3; k < points; ++k) all_points.insert(all_points.end(), pts.begin(), pts.begin() + 3);
-    }
-  }
+  // Every row gets `points` points, the touch rows' then the task rows'.
+  std::vector<float> all_points = padded_object_points(chunk, requests, points);
+  const size_t block = all_points.size();
+  all_points.resize(2 * block);
+  std::copy_n(all_points.begin(), block, all_points.begin() + static_cast<std::ptrdiff_t>(block));
   Tensor bps_rot = upload(backend, bps_rotations);
   const uint32_t goal_stride = m.goal_net_input();
   backend.object_placement({n, sampler.output_size(), goal_stride, m.betas},
@@ -389,10 +408,8 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
     taus.insert(taus.end(), chunk[r].tau_manipulation.begin(), chunk[r].tau_manipulation.end());
     if (options.refine) {
       const GenerateRequest& q = requests[chunk[r].index];
-      for (float t : chunk[r].tau_approach) times.push_back(static_cast<float>(t * q.approach.duration_seconds));
-      for (float t : chunk[r].tau_manipulation) {
-        times.push_back(static_cast<float>(q.approach.duration_seconds + t * q.manipulation.duration_seconds));
-      }
+      for (float t : chunk[r].tau_approach) times.push_back(frame_time(q, false, t));
+      for (float t : chunk[r].tau_manipulation) times.push_back(frame_time(q, true, t));
     }
     segment_pieces.push_back({r, first, na});
     segment_pieces.push_back({n + r, first + na, nm});
@@ -404,17 +421,14 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
   std::vector<InrPiece> posed_pieces = request_pieces;
   std::vector<RefinePiece> refine_pieces;
   if (options.refine) {
-    const uint32_t grid = std::max(2u, options.refine_settings.plan_grid);
+    const uint32_t grid = plan_grid_rows(options);
     const std::vector<float> grid_tau = tau_uniform(grid);
     for (uint32_t r = 0; r < n; ++r) {
       const GenerateRequest& q = requests[chunk[r].index];
       const auto first = static_cast<uint32_t>(taus.size());
       for (int segment = 0; segment < 2; ++segment) {
         taus.insert(taus.end(), grid_tau.begin(), grid_tau.end());
-        for (float t : grid_tau) {
-          times.push_back(static_cast<float>(segment == 0 ? t * q.approach.duration_seconds
-                                                          : q.approach.duration_seconds + t * q.manipulation.duration_seconds));
-        }
+        for (float t : grid_tau) times.push_back(frame_time(q, segment == 1, t));
         segment_pieces.push_back({segment == 0 ? r : n + r, first + segment * grid, grid});
       }
       posed_pieces.push_back({r, first, 2 * grid});
@@ -468,17 +482,7 @@ void Generator::Impl::record_refinement(Pending& pending, const BodyShapes& shap
     if (!q.object || q.object->points.empty()) with_points = false;
     if (with_points) points = std::max(points, static_cast<uint32_t>(q.object->point_count()));
   }
-  Tensor points_t;
-  if (with_points) {
-    std::vector<float> all_points;
-    all_points.reserve(uint64_t{n} * points * 3);
-    for (const Prepared& p : chunk) {
-      const auto& pts = requests[p.index].object->points;
-      all_points.insert(all_points.end(), pts.begin(), pts.end());
-      for (size_t k = pts.size() / 3; k < points; ++k) all_points.insert(all_points.end(), pts.begin(), pts.begin() + 3);
-    }
-    points_t = upload(backend, all_points);
-  }
+  const Tensor points_t = with_points ? upload(backend, padded_object_points(chunk, requests, points)) : Tensor();
   // Without a contact head every logit is 0: probability 0.5, below contact_on, nothing planted.
   const Tensor contacts = pending.contact_count == 8 ? pending.contacts : backend.create_tensor(uint64_t{rows} * 8);
   const Tensor time_t = upload(backend, times);
@@ -542,8 +546,7 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
       const float t = taus[row];
       g.tau.push_back(t);
       g.segment.push_back(manipulation ? 1 : 0);
-      g.time.push_back(static_cast<float>(manipulation ? q.approach.duration_seconds + t * q.manipulation.duration_seconds
-                                                       : t * q.approach.duration_seconds));
+      g.time.push_back(frame_time(q, manipulation, t));
       for (uint32_t j = 0; j < joints; ++j) {
         Matrix3 rj;
         std::copy_n(rot.begin() + static_cast<std::ptrdiff_t>((row * joints + j) * 9), 9, rj.begin());
@@ -590,6 +593,7 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
     const runtime::Rotation off = runtime::rotation_from_6d(s + 3);
     Matrix3 off_m;
     std::copy(off.begin(), off.end(), off_m.begin());
+    const Matrix3 target_rotation = multiply(off_m, p.object_rotation);  // stage 1's, canonical
     if (refined) {
       const uint64_t first = request_pieces[r].first_row, last = first + request_pieces[r].rows - 1;
       float initial[12], final_pose[12], target[12];
@@ -597,8 +601,7 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
       std::copy(p.object_translation.begin(), p.object_translation.end(), initial + 9);
       std::copy_n(obj_rot.begin() + static_cast<std::ptrdiff_t>(last * 9), 9, final_pose);
       std::copy_n(obj_t.begin() + static_cast<std::ptrdiff_t>(last * 3), 3, final_pose + 9);
-      const Matrix3 target_r = multiply(off_m, p.object_rotation);
-      std::copy(target_r.begin(), target_r.end(), target);
+      std::copy(target_rotation.begin(), target_rotation.end(), target);
       for (int c = 0; c < 3; ++c) target[9 + c] = p.object_translation[c] + s[c];
       runtime::RefineMeasureInput in;
       in.markers_before = raw_markers.data() + first * marker_stride * 3;
@@ -615,7 +618,7 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
       in.settings = *pending.refine;
       g.refinement = runtime::measure_refinement(in);
     }
-    g.final_object_rotation = f.rotate(multiply(off_m, p.object_rotation), true);
+    g.final_object_rotation = f.rotate(target_rotation, true);
     const Vec3 ft = f.to_world({p.object_translation[0] + s[0], p.object_translation[1] + s[1], p.object_translation[2] + s[2]});
     g.final_object_translation = {ft[0] + f.origin[0], ft[1], ft[2] + f.origin[2]};
   }
@@ -653,8 +656,8 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
       out[i].error = std::move(error);
       continue;
     }
-    most_frames = std::max<uint64_t>(most_frames, p.tau_approach.size() + p.tau_manipulation.size() +
-                                                      (options.refine ? 2ull * std::max(2u, options.refine_settings.plan_grid) : 0));
+    most_frames = std::max<uint64_t>(most_frames,
+                                     p.tau_approach.size() + p.tau_manipulation.size() + 2ull * plan_grid_rows(options));
     ready.push_back(std::move(p));
   }
   uint32_t per_chunk = chunk_capacity(most_frames);
