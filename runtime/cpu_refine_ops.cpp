@@ -15,19 +15,24 @@ constexpr uint32_t J = kBodyJoints;
 
 float smoothstep(float x) { return smoothstep01(std::clamp(x, 0.0f, 1.0f)); }
 
+// The FK outputs of joint j at a row: its world position, and the rotation part of its
+// 3x4 row-major skinning transform (the joint's world rotation).
+glm::vec3 joint_position(const float* joints, uint32_t row, uint32_t j) {
+  const float* v = joints + (uint64_t{row} * J + j) * 3;
+  return {v[0], v[1], v[2]};
+}
+glm::mat3 joint_world_rotation(const float* transforms, uint32_t row, uint32_t j) {
+  const float* t = transforms + (uint64_t{row} * J + j) * 12;
+  return glm::mat3(glm::vec3(t[0], t[4], t[8]), glm::vec3(t[1], t[5], t[9]), glm::vec3(t[2], t[6], t[10]));
+}
+
 // One request's frames, read and written through the kernel's accessors.
 struct RequestView {
   const RefinePoseParams& p;
   const RefinePoseArrays& a;
 
-  glm::vec3 joint(uint32_t row, uint32_t j) const {
-    const float* v = a.joints + (uint64_t{row} * J + j) * 3;
-    return {v[0], v[1], v[2]};
-  }
-  glm::mat3 world_rotation(uint32_t row, uint32_t j) const {
-    const float* t = a.transforms + (uint64_t{row} * J + j) * 12;
-    return glm::mat3(glm::vec3(t[0], t[4], t[8]), glm::vec3(t[1], t[5], t[9]), glm::vec3(t[2], t[6], t[10]));
-  }
+  glm::vec3 joint(uint32_t row, uint32_t j) const { return joint_position(a.joints, row, j); }
+  glm::mat3 world_rotation(uint32_t row, uint32_t j) const { return joint_world_rotation(a.transforms, row, j); }
   glm::vec3 marker(uint32_t row, uint32_t i) const {
     const float* v = a.markers + (uint64_t{row} * p.marker_stride + i) * 3;
     return {v[0], v[1], v[2]};
@@ -320,14 +325,8 @@ void cpu_attach_object(const AttachObjectParams& p, const float* joints, const f
   for (const InrPiece& piece : p.pieces) {
     for (uint32_t i = 0; i < piece.rows; ++i) rows.push_back({piece.sequence, piece.first_row, piece.first_row + i});
   }
-  auto joint = [&](uint32_t row) {
-    const float* v = joints + (uint64_t{row} * J + p.wrist) * 3;
-    return glm::vec3(v[0], v[1], v[2]);
-  };
-  auto world_rotation = [&](uint32_t row) {
-    const float* t = transforms + (uint64_t{row} * J + p.wrist) * 12;
-    return glm::mat3(glm::vec3(t[0], t[4], t[8]), glm::vec3(t[1], t[5], t[9]), glm::vec3(t[2], t[6], t[10]));
-  };
+  auto joint = [&](uint32_t row) { return joint_position(joints, row, p.wrist); };
+  auto world_rotation = [&](uint32_t row) { return joint_world_rotation(transforms, row, p.wrist); };
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (int64_t n = 0; n < static_cast<int64_t>(rows.size()); ++n) {
     const Row& r = rows[static_cast<size_t>(n)];
