@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -13,13 +13,15 @@ endif()
 # the same bytes (docs/BATCH.md, "Portable binaries"). ON is up to 1.5x faster on the cpu
 # backend's INR here, for a machine that runs its own build.
 option(TOHO_NATIVE "Compile for this machine's instruction set (-march=native)" OFF)
-option(TOHO_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(TOHO_BUILD_BENCH "Build the benchmarks" ON)
+# Inside another project (add_subdirectory) only the library and the CLI are built by default.
+option(TOHO_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(TOHO_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(TOHO_INSTALL "Install the library, headers, CLI and CMake package" ${PROJECT_IS_TOP_LEVEL})
 
 find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(glm REQUIRED)  # host-side small-vector math mirroring GLSL (runtime/refine_math.hpp)
+find_package(glm REQUIRED)  # host-side small-vector math mirroring GLSL (runtime/ops/refine/refine_math.hpp)
 find_package(OpenMP REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the outputs in manifest.jsonl
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
@@ -48,107 +50,38 @@ endif()
 # FMA intrinsics explicitly and are unaffected.
 add_compile_options(-ffp-contract=off)
 
+include(GNUInstallDirs)
 include(cmake/EmbedShaders.cmake)
 include(cmake/EmbedFile.cmake)
 # The default model `toho generate` runs (include/toho/default_model.hpp): compiled into the
 # library, re-embedded when the file changes.
 set(TOHO_DEFAULT_MODEL "${CMAKE_CURRENT_SOURCE_DIR}/models/toho-demo-procedural.safetensors" CACHE FILEPATH
   "The toho-weights file embedded as the default model")
-# The procedural body's sources: their own list, kept next to them.
-include(runtime/body/procedural/sources.cmake)
+include(cmake/TohoLayer.cmake)
 add_subdirectory(kernels)
 
-add_library(toho
-  engine/vk_result.cpp
-  engine/device_caps.cpp
-  engine/instance.cpp
-  engine/device_selection.cpp
-  engine/context.cpp
-  engine/range_allocator.cpp
-  engine/buffer_arena.cpp
-  engine/pipeline_cache.cpp
-  engine/hazard_tracker.cpp
-  engine/command_stream.cpp
-  runtime/tensor.cpp
-  runtime/linear_validation.cpp
-  runtime/linear_plan.cpp
-  runtime/linear_check.cpp
-  runtime/cpu_backend.cpp
-  runtime/cpu_inr_ops.cpp
-  runtime/cpu_body_ops.cpp
-  runtime/body_validation.cpp
-  runtime/cpu_object_ops.cpp
-  runtime/object_validation.cpp
-  runtime/cpu_refine_ops.cpp
-  runtime/refine_validation.cpp
-  runtime/refine_figures.cpp
-  runtime/cpu_request_ops.cpp
-  runtime/request_validation.cpp
-  runtime/host_buffer_pool.cpp
-  runtime/inr_validation.cpp
-  runtime/inr_plan.cpp
-  runtime/vulkan_backend.cpp
-  runtime/self_test.cpp
-  runtime/tau_schedule.cpp
-  runtime/inbetweener.cpp
-  runtime/generator.cpp
-  runtime/request_envelope.cpp
-  runtime/cvae_decoder.cpp
-  runtime/version.cpp
-  weights_format/dtype.cpp
-  weights_format/mapped_file.cpp
-  weights_format/safetensors_reader.cpp
-  weights_format/safetensors_writer.cpp
-  weights_format/manifest.cpp
-  weights_format/schema.cpp
-  weights_format/model_file.cpp
-  weights_format/init_weights.cpp
-  weights_format/model_fingerprint.cpp
-  weights_format/bounded_json.cpp
-  weights_format/default_model.cpp
-  weights_format/npy.cpp
-  weights_format/npz_reader.cpp
-  weights_format/npz_writer.cpp
-  runtime/body/skeleton.cpp
-  runtime/body/body_model.cpp
-  runtime/body/marker_table.cpp
-  runtime/body/smplx_loader.cpp
-  runtime/body/body_rig.cpp
-  runtime/body/pose_presets.cpp
-  runtime/rotation.cpp
-  runtime/philox.cpp
-  ${TOHO_PROCEDURAL_BODY_SOURCES}
-  # Objects (docs/OBJECTS.md): OBJ/PLY import, surface sampling, built-in objects, checks.
-  runtime/object/ply_layout_check.cpp
-  runtime/object/mesh_import.cpp
-  runtime/object/surface_sampling.cpp
-  runtime/object/object_checks.cpp
-  runtime/object/object_shape.cpp
-  runtime/object/builtin_objects.cpp
-  runtime/object/posed_bounds.cpp
-  # Motion exports (docs/EXPORTS.md): glTF binary, AMASS-style .npz, JSON.
-  runtime/export/export_input.cpp
-  runtime/export/glb_writer.cpp
-  runtime/export/gltf_motion.cpp
-  runtime/export/amass_npz.cpp
-  runtime/export/motion_source.cpp
-  runtime/export/motion_json.cpp
-  runtime/export/refinement_json.cpp
-  runtime/export/scene_support.cpp
-)
+# The library: one OBJECT library per folder (cmake/TohoLayer.cmake), all objects in `toho`.
+add_library(toho)
 add_library(toho::toho ALIAS toho)
-toho_embed_file(toho toho_default_model "${TOHO_DEFAULT_MODEL}")
-target_include_directories(toho
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(toho PUBLIC cxx_std_20)
+target_include_directories(toho PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Only what a program linking the static library needs; header-only packages (Eigen, GLM,
+# nlohmann-json) are compile-time dependencies of the layers that use them.
 target_link_libraries(toho
   PUBLIC Vulkan::Vulkan
-  PRIVATE toho_kernels Eigen3::Eigen glm::glm OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::ASSIMP)
-target_compile_options(toho PRIVATE ${TOHO_WARNINGS} ${TOHO_ARCH_FLAGS})
-target_compile_definitions(toho PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
-# GCC 12 reports `__Y may be used uninitialized` inside its own avx512fintrin.h when Eigen's
-# GEMM kernels are inlined (a known false positive of _mm512_undefined_ps); only there.
-set_source_files_properties(runtime/cpu_backend.cpp runtime/cpu_inr_ops.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  PRIVATE OpenMP::OpenMP_CXX PkgConfig::LIBZIP PkgConfig::ASSIMP)
+target_sources(toho PRIVATE $<TARGET_OBJECTS:toho_kernels>)
+toho_embed_file(toho toho_default_model "${TOHO_DEFAULT_MODEL}")
+# The layering table (cmake/Layers.cmake), checked before any layer compiles.
+add_custom_target(toho_layering
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/CheckLayering.cmake
+  COMMENT "Checking the include layering (cmake/Layers.cmake)"
+  VERBATIM)
+add_subdirectory(engine)
+add_subdirectory(weights_format)
+add_subdirectory(runtime)
 
 add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/weights_commands.cpp
   cli/device_json.cpp cli/body_command.cpp cli/object_command.cpp cli/generate_command.cpp
@@ -159,6 +92,25 @@ target_include_directories(toho_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(toho_cli PRIVATE toho nlohmann_json::nlohmann_json OpenSSL::Crypto)
 target_compile_options(toho_cli PRIVATE ${TOHO_WARNINGS})
 target_compile_definitions(toho_cli PRIVATE TOHO_VERSION="${PROJECT_VERSION}")
+
+# `cmake --install`: headers, the static library, the CLI, and a CMake package, so another
+# project can `find_package(toho CONFIG REQUIRED)` and link `toho::toho` (docs/EMBEDDING.md).
+if(TOHO_INSTALL)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS toho EXPORT tohoTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS toho_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY include/toho DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set(toho_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/toho)
+  install(EXPORT tohoTargets NAMESPACE toho:: DESTINATION ${toho_cmake_dir})
+  configure_package_config_file(cmake/tohoConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/tohoConfig.cmake
+    INSTALL_DESTINATION ${toho_cmake_dir})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tohoConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tohoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/tohoConfigVersion.cmake
+    DESTINATION ${toho_cmake_dir})
+endif()
 
 if(TOHO_BUILD_BENCH)
   add_subdirectory(bench)

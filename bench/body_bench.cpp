@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
             for (auto& t : translations) t = u(rng);
             const toho::Tensor betas_t = upload(betas), translations_t = upload(translations);
             const toho::Tensor rotations_t = upload(random_rotations(size_t{rows} * toho::kBodyJoints, rng));
-            std::vector<toho::InrPiece> pieces;
+            std::vector<toho::FramePiece> pieces;
             for (uint32_t s = 0; s < per_chunk; ++s) pieces.push_back({s, s * frames, frames});
             double best = 1e30;
             for (int r = 0; r < repeats + 1; ++r) {  // the first run compiles pipelines and warms up

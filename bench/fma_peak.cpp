@@ -12,7 +12,7 @@ namespace toho::bench {
 PeakProbe measure_fma_peak(Context& context, int repeats) {
   constexpr uint32_t kWorkgroup = 64;
   constexpr uint32_t kChains = 8;
-  engine::Device& device = context.device();
+  engine::Device& device = engine::device_of(context);
   // Enough invocations to fill every core's SIMD lanes many times over.
   struct Push {
     uint32_t iterations, invocations;

@@ -1,5 +1,5 @@
 #pragma once
-// The device's peak fp32 FMA rate, measured with kernels/fma_peak_probe.comp.
+// The device's peak fp32 FMA rate, measured with kernels/linear/fma_peak_probe.comp.
 #include "toho/context.hpp"
 
 namespace toho::bench {

@@ -22,8 +22,8 @@
 
 #include "bench/fma_peak.hpp"
 #include "cli/device_json.hpp"
-#include "runtime/linear_check.hpp"
-#include "runtime/vulkan_backend.hpp"
+#include "runtime/ops/linear/linear_check.hpp"
+#include "runtime/backends/vulkan/vulkan_backend.hpp"
 #include "toho/toho.hpp"
 
 using toho::LinearParams;

@@ -148,7 +148,7 @@ int body_command(const std::vector<std::string>& args) {
     };
     const BodyRig rig(*backend, body);
     const BodyShapes shapes = rig.shape(upload(betas), 1, true);
-    const std::vector<InrPiece> pieces = {{0, 0, 1}};
+    const std::vector<FramePiece> pieces = {{0, 0, 1}};
     const BodyFrames frames =
         rig.pose(shapes, pieces, 1, upload(preset_pose(pose_name)), upload(std::vector<float>(3, 0.0f)), {false, true});
     std::vector<float> vertices(frames.mesh.size());

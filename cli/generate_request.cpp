@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
-#include "runtime/shortest_number.hpp"
+#include "runtime/math/shortest_number.hpp"
 #include "weights_format/bounded_json.hpp"
 
 namespace toho::cli {
@@ -234,7 +234,7 @@ std::array<float, 3> GroundContact::translation(const std::array<float, kBodySha
   Tensor rotations = d.backend->create_tensor(9 * kBodyJoints);
   d.backend->rot6d_to_matrix({kBodyJoints}, {&rot6d, &rotations});
   const BodyShapes shapes = d.rig.shape(d.upload(betas), 1, true);
-  const std::vector<InrPiece> pieces = {{0, 0, 1}};
+  const std::vector<FramePiece> pieces = {{0, 0, 1}};
   const BodyFrames frames = d.rig.pose(shapes, pieces, 1, rotations, d.upload(std::vector<float>(3, 0.0f)), {false, true});
   std::vector<float> vertices(frames.mesh.size());
   d.backend->read(frames.mesh, vertices);

@@ -14,7 +14,7 @@ namespace toho::cli {
 const char* const kInitWeightsHelp =
     "usage: toho init-weights --out FILE [--preset demo|paper] [--seed N] [--dtype f32|f16|bf16] [--force]\n"
     "  Writes a model with seeded random weights (PyTorch's default init), marked untrained.\n"
-    "  --preset   paper: the MODEL-SPEC sizes; demo: a smaller model (default demo)\n"
+    "  --preset   paper: the docs/MODEL.md sizes; demo: a smaller model (default demo)\n"
     "  --seed     random seed, a non-negative integer (default 0)\n"
     "  --dtype    storage type of every tensor (default f32)\n"
     "  --force    replace FILE if it exists\n";

@@ -48,6 +48,6 @@ const ShaderCode ${name}{\"${name}\", ${name}_spirv_words, sizeof(${name}_spirv_
 namespace toho::kernels {
 ${declarations}}  // namespace toho::kernels
 " @ONLY)
-  add_library(${target} STATIC ${wrappers})
+  add_library(${target} OBJECT ${wrappers})
   target_include_directories(${target} PUBLIC "${gen_dir}" "${PROJECT_SOURCE_DIR}")
 endfunction()

@@ -189,6 +189,8 @@ void Device::submit(VkCommandBuffer commands, VkFence fence) {
 }  // namespace engine
 
 Context::Context(std::unique_ptr<engine::Device> device) : device_(std::move(device)) {}
+
+engine::Device& engine::device_of(Context& context) { return *context.device_; }
 Context::~Context() = default;
 
 std::unique_ptr<Context> Context::create(const ContextOptions& options) {

@@ -56,4 +56,8 @@ class Device {
   uint64_t submit_count_ = 0;
 };
 
+// The device behind a public Context (declared in toho/context.hpp, defined in engine/context.cpp):
+// how a backend made on a Context reaches the engine.
+Device& device_of(Context& context);
+
 }  // namespace toho::engine

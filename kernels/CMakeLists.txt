@@ -1,18 +1,20 @@
+# Compute shaders, one folder per op family; shared GLSL under common/ (and a family's own
+# .glsl beside its kernels). Includes resolve against this folder: "common/rotation.glsl".
 toho_embed_shaders(toho_kernels SOURCES
-  linear_register_tile.comp
-  linear_shared_tile.comp
-  fma_peak_probe.comp
-  fmm_synthesize.comp
-  inr_layer.comp
-  inr_output.comp
-  rot6d_to_matrix.comp
-  forward_kinematics.comp
-  skin_vertices.comp
-  object_motion.comp
-  refine_pose.comp
-  attach_object.comp
-  bps_encode.comp
-  object_placement.comp
-  segment_keyframes.comp
-  segment_to_canonical.comp
+  linear/linear_register_tile.comp
+  linear/linear_shared_tile.comp
+  linear/fma_peak_probe.comp
+  inr/fmm_synthesize.comp
+  inr/inr_layer.comp
+  inr/inr_output.comp
+  body/rot6d_to_matrix.comp
+  body/forward_kinematics.comp
+  body/skin_vertices.comp
+  object/object_motion.comp
+  object/bps_encode.comp
+  object/object_placement.comp
+  refine/refine_pose.comp
+  refine/attach_object.comp
+  request/segment_keyframes.comp
+  request/segment_to_canonical.comp
 )

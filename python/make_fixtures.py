@@ -67,7 +67,7 @@ def random_rotations(rs: np.random.RandomState, count: int) -> np.ndarray:
 
 
 def rows6d(R: np.ndarray) -> np.ndarray:
-    """[..., 3, 3] -> [..., 6] in MODEL-SPEC's rows convention."""
+    """[..., 3, 3] -> [..., 6] in docs/MODEL.md's rows convention."""
     return R[..., :2, :].reshape(*R.shape[:-2], 6)
 
 

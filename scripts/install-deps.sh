@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools spirv-tools
   libglm-dev libeigen3-dev nlohmann-json3-dev googletest libgtest-dev
-  clang libclang-rt-dev
+  clang libclang-rt-dev clang-format
   libzip-dev libassimp-dev libssl-dev
   python3 python3-numpy python3-torch libopenblas0-pthread
 )

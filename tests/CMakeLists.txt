@@ -99,8 +99,14 @@ else()
   message(WARNING "clang++ not found: the fuzz test is not built (scripts/install-deps.sh installs clang)")
 endif()
 
+# A program outside the tree builds on the library: installed (find_package) and add_subdirectory.
+add_test(NAME architecture.consumer
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer/consumer_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+
 # The executable, as a user runs it. Any validation message (printed to stderr) fails the test.
 set(cli $<TARGET_FILE:toho_cli>)
+# The include layering between the library's folders (cmake/Layers.cmake, docs/ARCHITECTURE.md).
+add_test(NAME architecture.layering COMMAND ${PROJECT_SOURCE_DIR}/tests/architecture/layering_check.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME cli.devices COMMAND ${cli} devices)
 add_test(NAME cli.devices_json COMMAND ${cli} devices --json)
 add_test(NAME cli.selftest_all_variants COMMAND ${cli} selftest --variant all)

@@ -171,7 +171,7 @@ TEST_P(BodyTest, MatchesTheDoublePrecisionReference) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   // Three sequences, ragged: 5, 1 and 9 frames, the middle one first in the buffers.
-  const std::vector<InrPiece> pieces = {{0, 1, 5}, {1, 0, 1}, {2, 6, 9}};
+  const std::vector<FramePiece> pieces = {{0, 1, 5}, {1, 0, 1}, {2, 6, 9}};
   const uint32_t rows = 15, sequences = 3;
   std::vector<float> betas(sequences * kBodyShapes), translations(rows * 3);
   for (auto& b : betas) b = 2.0f * u(rng);
@@ -185,7 +185,7 @@ TEST_P(BodyTest, MatchesTheDoublePrecisionReference) {
   const std::vector<float> joints = download(frames.joints), markers = download(frames.markers),
                            mesh = download(frames.mesh);
   const std::vector<uint32_t> marker_ids = body.markers.vertices();
-  for (const InrPiece& piece : pieces) {
+  for (const FramePiece& piece : pieces) {
     for (uint32_t r = piece.first_row; r < piece.first_row + piece.rows; ++r) {
       const Posed want = reference_pose(body, &betas[piece.sequence * kBodyShapes], &rotations[size_t{r} * kBodyJoints * 9],
                                         &translations[3 * r]);
@@ -208,7 +208,7 @@ TEST_P(BodyTest, RestPoseGivesTheTemplatePlusTheShapeBlend) {
   for (uint32_t k = 0; k < kBodyShapes; ++k) betas[kBodyShapes + k] = (k % 2 ? -1.5f : 1.5f);
   BodyRig rig(*backend_, body);
   const Tensor betas_t = upload(betas);
-  const std::vector<InrPiece> pieces = {{0, 0, 1}, {1, 1, 1}};
+  const std::vector<FramePiece> pieces = {{0, 0, 1}, {1, 1, 1}};
   const Tensor rotations = upload(identity_rotations(2 * kBodyJoints));
   const Tensor translations = upload(std::vector<float>(6, 0.0f));
   const BodyShapes shapes = rig.shape(betas_t, 2, true);
@@ -240,7 +240,7 @@ TEST_P(BodyTest, RotatingOneJointMovesOnlyTheVerticesItSkins) {
   std::copy(bend.begin(), bend.end(), rotations.begin() + 9 * kLeftElbow);
   BodyRig rig(*backend_, body);
   const Tensor betas = upload(std::vector<float>(kBodyShapes, 0.0f));
-  const std::vector<InrPiece> pieces = {{0, 0, 1}};
+  const std::vector<FramePiece> pieces = {{0, 0, 1}};
   const BodyShapes shapes = rig.shape(betas, 1, true);
   const BodyFrames frames =
       rig.pose(shapes, pieces, 1, upload(rotations), upload(std::vector<float>(3, 0.0f)), {false, true});
@@ -272,7 +272,7 @@ TEST_P(BodyTest, ARootRotationMovesTheBodyRigidly) {
   std::copy(root.begin(), root.end(), rotations.begin());
   const std::vector<float> t = {0.4f, -1.0f, 2.5f};
   BodyRig rig(*backend_, body);
-  const std::vector<InrPiece> pieces = {{0, 0, 1}};
+  const std::vector<FramePiece> pieces = {{0, 0, 1}};
   const BodyShapes shapes = rig.shape(upload(betas), 1, true);
   const BodyFrames rest = rig.pose(shapes, pieces, 1, upload(identity_rotations(kBodyJoints)),
                                    upload(std::vector<float>(3, 0.0f)), {false, true});
@@ -295,13 +295,13 @@ TEST_P(BodyTest, BadInputsAreNamed) {
   const Tensor rest = upload(body.joint_template);
   Tensor joints = backend_->create_tensor(2 * kBodyJoints * 3), transforms = backend_->create_tensor(2 * kBodyJoints * 12);
   std::vector<int32_t> parents(kSmplxParents.begin(), kSmplxParents.end());
-  const std::vector<InrPiece> pieces = {{0, 0, 2}};
+  const std::vector<FramePiece> pieces = {{0, 0, 2}};
   const ForwardKinematicsOperands fk_ops{&rotations, &translations, &rest, &joints, &transforms, nullptr};
   parents[7] = 9;
   expect_error_containing([&] { backend_->forward_kinematics({pieces, 2, 1, parents, false}, fk_ops); },
                           "forward_kinematics: parents[7] = 9; each parent must come before its child");
   parents[7] = 4;
-  const std::vector<InrPiece> past = {{0, 1, 2}};
+  const std::vector<FramePiece> past = {{0, 1, 2}};
   expect_error_containing([&] { backend_->forward_kinematics({past, 2, 1, parents, false}, fk_ops); },
                           "piece 0 (rows 1..3) runs past the 2 rows");
   expect_error_containing([&] { backend_->forward_kinematics({pieces, 2, 1, parents, true}, fk_ops); },
@@ -331,7 +331,7 @@ TEST_F(BodyParityTest, VulkanMatchesCpuOnOddShapes) {
     std::mt19937 rng(vertex_count);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     const uint32_t rows = 37, sequences = 4;
-    const std::vector<InrPiece> pieces = {{3, 0, 7}, {0, 9, 13}, {2, 22, 1}, {1, 24, 12}};  // rows 7, 8, 23, 36 uncovered
+    const std::vector<FramePiece> pieces = {{3, 0, 7}, {0, 9, 13}, {2, 22, 1}, {1, 24, 12}};  // rows 7, 8, 23, 36 uncovered
     std::vector<float> betas(sequences * kBodyShapes), translations(rows * 3);
     for (auto& b : betas) b = 2.0f * u(rng);
     for (auto& t : translations) t = u(rng);
@@ -376,7 +376,7 @@ TEST_F(BodyParityTest, ProceduralBodyFingertipsFollowTheirFingers) {
     return t;
   };
   BodyRig rig(*backend, body);
-  const std::vector<InrPiece> pieces = {{0, 0, 2}};
+  const std::vector<FramePiece> pieces = {{0, 0, 2}};
   // Frame 0: rest; frame 1: the right index finger curled at its three joints.
   std::vector<float> rotations = identity_rotations(2 * kBodyJoints);
   const Matrix curl = axis_angle({0, 0, 1}, 0.7);

@@ -1,5 +1,5 @@
 #include "engine/device.hpp"
-#include "runtime/linear_check.hpp"
+#include "runtime/ops/linear/linear_check.hpp"
 #include "tests/vulkan_fixture.hpp"
 
 namespace toho::testing {
@@ -11,15 +11,15 @@ TEST_F(BufferArenaTest, ManyTensorsShareOneBlock) {
   auto backend = make_vulkan_backend(context());
   std::vector<Tensor> tensors;
   for (int i = 0; i < 100; ++i) tensors.push_back(backend->create_tensor(1000 + i));
-  const auto stats = context().device().tensor_arena()->stats();
+  const auto stats = engine::device_of(context()).tensor_arena()->stats();
   EXPECT_EQ(stats.blocks, 1u);
   EXPECT_EQ(stats.live_allocations, 100u);
   tensors.clear();
-  EXPECT_EQ(context().device().tensor_arena()->stats().live_allocations, 0u);
+  EXPECT_EQ(engine::device_of(context()).tensor_arena()->stats().live_allocations, 0u);
 }
 
 TEST_F(BufferArenaTest, SlicesAreAlignedForStorageBuffers) {
-  auto& arena = *context().device().tensor_arena();
+  auto& arena = *engine::device_of(context()).tensor_arena();
   const uint64_t alignment = std::max<uint64_t>(16, context().caps().min_storage_buffer_offset_alignment);
   const auto a = arena.allocate(3);
   const auto b = arena.allocate(5);
@@ -40,10 +40,10 @@ TEST(BufferArena, LargeTensorsGetTheirOwnBlockAndTrimFreesIt) {
     Tensor small = backend->create_tensor(16);
     {
       Tensor big = backend->create_tensor(1 << 20);  // 4 MiB, over the 1 MiB block size
-      EXPECT_EQ(context->device().tensor_arena()->stats().blocks, 2u);
+      EXPECT_EQ(engine::device_of(*context).tensor_arena()->stats().blocks, 2u);
     }
-    context->device().tensor_arena()->trim();
-    EXPECT_EQ(context->device().tensor_arena()->stats().blocks, 1u);
+    engine::device_of(*context).tensor_arena()->trim();
+    EXPECT_EQ(engine::device_of(*context).tensor_arena()->stats().blocks, 1u);
   }
   EXPECT_TRUE(validation_messages().empty()) << joined_messages();
 }
@@ -74,7 +74,7 @@ TEST(StagingMemory, WriteReadAndLinearGoThroughStaging) {
   options.memory = MemoryPolicy::staging;
   {
     auto context = Context::create(options);
-    ASSERT_TRUE(context->device().uses_staging());
+    ASSERT_TRUE(engine::device_of(*context).uses_staging());
     auto vulkan = make_vulkan_backend(*context);
     auto cpu = make_cpu_backend();
     Tensor t = vulkan->create_tensor(1000);
@@ -94,7 +94,7 @@ TEST(StagingMemory, WriteReadAndLinearGoThroughStaging) {
     EXPECT_LE(runtime::linear_parity_error(p, inputs, runtime::run_linear(*vulkan, p, inputs),
                                            runtime::run_linear(*cpu, p, inputs)),
               1e-5);
-    EXPECT_EQ(context->device().staging_arena().stats().live_allocations, 0u);
+    EXPECT_EQ(engine::device_of(*context).staging_arena().stats().live_allocations, 0u);
   }
   EXPECT_TRUE(validation_messages().empty()) << joined_messages();
 }

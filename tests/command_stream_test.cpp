@@ -1,8 +1,8 @@
 // Recording: many dispatches, exact barriers, one submit.
 #include <cmath>
 
-#include "runtime/linear_check.hpp"
-#include "runtime/vulkan_backend.hpp"
+#include "runtime/ops/linear/linear_check.hpp"
+#include "runtime/backends/vulkan/vulkan_backend.hpp"
 #include "tests/vulkan_fixture.hpp"
 
 namespace toho::testing {
@@ -73,18 +73,18 @@ TEST_F(CommandStreamTest, PipelinesAreCreatedOnceAndReused) {
   p.rows = 3, p.in_features = 8, p.out_features = 8;
   const auto inputs = runtime::random_linear_inputs(p, 1);
   runtime::run_linear(vulkan, p, inputs);
-  const size_t after_first = context().device().pipelines().pipeline_count();
+  const size_t after_first = engine::device_of(context()).pipelines().pipeline_count();
   runtime::run_linear(vulkan, p, inputs);
-  EXPECT_EQ(context().device().pipelines().pipeline_count(), after_first);
+  EXPECT_EQ(engine::device_of(context()).pipelines().pipeline_count(), after_first);
   // The epilogue (activation, residual, bias) is a push constant: no new pipeline.
   p.activation = Activation::tanh;
   p.residual = ResidualMode::before_activation;
   p.has_bias = false;
   runtime::run_linear(vulkan, p, runtime::random_linear_inputs(p, 2));
-  EXPECT_EQ(context().device().pipelines().pipeline_count(), after_first);
+  EXPECT_EQ(engine::device_of(context()).pipelines().pipeline_count(), after_first);
   p.in_features = 7;  // scalar loads along K: a new specialization
   runtime::run_linear(vulkan, p, runtime::random_linear_inputs(p, 3));
-  EXPECT_EQ(context().device().pipelines().pipeline_count(), after_first + 1);
+  EXPECT_EQ(engine::device_of(context()).pipelines().pipeline_count(), after_first + 1);
 }
 
 }  // namespace

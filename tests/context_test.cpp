@@ -26,7 +26,7 @@ TEST_F(ContextTest, LavapipeIsACpuDeviceWithUnifiedMemory) {
   if (caps.name.find("llvmpipe") == std::string::npos) GTEST_SKIP() << "not lavapipe: " << caps.name;
   EXPECT_TRUE(caps.is_cpu());
   EXPECT_TRUE(caps.unified_memory);
-  EXPECT_FALSE(context().device().uses_staging());
+  EXPECT_FALSE(engine::device_of(context()).uses_staging());
 }
 
 TEST_F(ContextTest, ListsDevicesAndSelectsByName) {

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "runtime/activation.hpp"
-#include "runtime/linear_check.hpp"
+#include "runtime/math/activation.hpp"
+#include "runtime/ops/linear/linear_check.hpp"
 #include "toho/toho.hpp"
 
 namespace toho {

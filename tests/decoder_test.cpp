@@ -51,7 +51,7 @@ std::vector<float> run(Backend& backend, const CvaeDecoder& decoder, std::span<c
   return out;
 }
 
-// D in double, straight from MODEL-SPEC section 2 on the stored tensors (no folding, the
+// D in double, straight from docs/MODEL.md, "Building blocks" on the stored tensors (no folding, the
 // concatenation built): the reference for shapes the fixtures do not cover.
 std::vector<float> reference_decoder(const Model& model, const CvaeDecoder& decoder, std::span<const float> input) {
   const std::string p = decoder.prefix() + ".";
@@ -268,7 +268,7 @@ TEST(DecoderInputs, GoalNetInputRebuildsTheFixture) {
   const uint32_t width = m.goal_net_input(), rows = 3;
   ASSERT_EQ(input.size(), rows * width);
   // The fixture stores only the whole input: the one-hot (goal task of row b: goal_tasks[b % 3])
-  // is the part checked independently; the others are cut where MODEL-SPEC places them.
+  // is the part checked independently; the others are cut where docs/MODEL.md places them.
   std::vector<float> onehot;
   for (uint32_t b = 0; b < rows; ++b) {
     const auto row = one_hot(m.goal_tasks, m.goal_tasks[b % m.goal_tasks.size()]);

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "engine/instance.hpp"
-#include "runtime/linear_check.hpp"
+#include "runtime/ops/linear/linear_check.hpp"
 #include "tests/vulkan_fixture.hpp"
 
 namespace toho::testing {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "runtime/request_envelope.hpp"
+#include "runtime/pipeline/request_envelope.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/vulkan_fixture.hpp"
 
@@ -153,7 +153,7 @@ TEST_F(GeneratorTest, TheObjectWaitsThenMovesWithARigidHand) {
       return t;
     };
     const BodyShapes shapes = rig.shape(up(requests[i].betas), 1, false);
-    const std::vector<InrPiece> pieces = {{0, 0, g.frames}};
+    const std::vector<FramePiece> pieces = {{0, 0, g.frames}};
     const BodyFrames frames = rig.pose(shapes, pieces, g.frames, up(g.rotations), up(g.translation));
     std::vector<float> markers(frames.markers.size());
     cpu->read(frames.markers, markers);

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "runtime/host_buffer_pool.hpp"
+#include "runtime/backends/cpu/host_buffer_pool.hpp"
 
 namespace toho::runtime {
 namespace {

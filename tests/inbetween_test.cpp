@@ -4,7 +4,7 @@
 #include <random>
 
 #include "engine/device.hpp"
-#include "runtime/motion_math.hpp"
+#include "runtime/math/motion_math.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
 #include "tests/backend_fixture.hpp"
@@ -121,7 +121,7 @@ TEST_P(InbetweenTest, InrLayersMatchPyTorchOnTheFixtureWeights) {
   // The INR ops alone, on the synthesized weights PyTorch computed.
   const auto tau = fixture("tiny_inr.safetensors", "tau");
   const uint32_t rows = 48, sequences = 3;
-  const std::vector<InrPiece> pieces = {{0, 0, 16}, {1, 16, 16}, {2, 32, 16}};
+  const std::vector<FramePiece> pieces = {{0, 0, 16}, {1, 16, 16}, {2, 32, 16}};
   struct Layer { const char* name; uint32_t in, out, x_features; };
   const Layer layers[] = {{"l1", 9, 16, 0}, {"l2", 25, 16, 16}, {"out", 25, 341, 16}};
   Tensor tau_t = backend_->create_tensor(rows);
@@ -297,7 +297,7 @@ TEST_F(InbetweenVulkanTest, AMillionFramesInBoundedMemory) {
   });
   EXPECT_EQ(next, 1'000'000u);
   // Device memory: the resident weights plus one chunk's buffers, whatever the frame count.
-  EXPECT_LE(context().device().tensor_arena()->stats().reserved_bytes, 128ull << 20);
+  EXPECT_LE(engine::device_of(context()).tensor_arena()->stats().reserved_bytes, 128ull << 20);
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 #include <cmath>
 #include <functional>
 
-#include "runtime/vulkan_backend.hpp"
+#include "runtime/backends/vulkan/vulkan_backend.hpp"
 #include "tests/expect_error.hpp"
 #include "tests/vulkan_fixture.hpp"
 

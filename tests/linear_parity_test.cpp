@@ -3,8 +3,8 @@
 // both residual modes (also in place), padded rows (the vec4 path) and padded outputs.
 #include <ostream>
 
-#include "runtime/linear_check.hpp"
-#include "runtime/vulkan_backend.hpp"
+#include "runtime/ops/linear/linear_check.hpp"
+#include "runtime/backends/vulkan/vulkan_backend.hpp"
 #include "tests/vulkan_fixture.hpp"
 
 namespace toho::testing {

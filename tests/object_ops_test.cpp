@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "runtime/kabsch.hpp"
+#include "runtime/math/kabsch.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
 #include "tests/backend_fixture.hpp"
@@ -51,7 +51,7 @@ class ObjectOpsTest : public BackendTest {
                                                            const std::vector<float>& touch_object) {
     const Tensor m = upload(markers), touch = upload(touch_object);
     Tensor rotations = backend_->create_tensor(frames * 9), translations = backend_->create_tensor(frames * 3);
-    const std::vector<InrPiece> pieces = {{0, 0, frames}};
+    const std::vector<FramePiece> pieces = {{0, 0, frames}};
     backend_->object_motion({pieces, frames, 1, 6}, {&m, &touch, &rotations, &translations});
     return {download(rotations), download(translations)};
   }
@@ -147,7 +147,7 @@ TEST_P(ObjectOpsTest, BadInputsAreNamed) {
                           "bps_encode: columns 8..68 run past out_row_stride 64");
   expect_error_containing([&] { backend_->bps_encode({1, 4, 60, 64, 0}, {&small, &small, &small, &out}); },
                           "operand 'basis'");
-  const std::vector<InrPiece> pieces = {{0, 0, 2}};
+  const std::vector<FramePiece> pieces = {{0, 0, 2}};
   Tensor r = backend_->create_tensor(18), t = backend_->create_tensor(6);
   expect_error_containing([&] { backend_->object_motion({pieces, 2, 1, 5}, {&small, &small, &r, &t}); },
                           "marker_stride 5 < 6");
@@ -165,7 +165,7 @@ TEST_F(ObjectOpsParityTest, VulkanMatchesCpuOnNoisyHandsAndOddShapes) {
   std::mt19937 rng(8);
   std::normal_distribution<float> noise(0.0f, 0.003f);
   const uint32_t rows = 29, sequences = 3, stride = 14;
-  const std::vector<InrPiece> pieces = {{2, 0, 10}, {0, 12, 1}, {1, 15, 14}};
+  const std::vector<FramePiece> pieces = {{2, 0, 10}, {0, 12, 1}, {1, 15, 14}};
   std::vector<float> markers(rows * stride * 3);
   const std::vector<float> hand = hand_markers();
   for (uint32_t row = 0; row < rows; ++row) {

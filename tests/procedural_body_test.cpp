@@ -509,7 +509,7 @@ TEST_F(ProceduralBodyTest, ShapedJointsStayInsideTheShapedLimbs) {
 }
 
 TEST_F(ProceduralBodyTest, IsTheSameBitsEveryBuild) {
-  const BodyModel again = procedural::build_procedural_body();
+  const BodyModel again = body::procedural::build_procedural_body();
   auto same = [](const std::vector<float>& a, const std::vector<float>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
   };
@@ -550,7 +550,7 @@ TEST_F(ProceduralBodyTest, IsTheSameBitsOnEveryMachine) {
 
 TEST_F(ProceduralBodyTest, BuildsQuickly) {
   const auto start = std::chrono::steady_clock::now();
-  const BodyModel built = procedural::build_procedural_body();
+  const BodyModel built = body::procedural::build_procedural_body();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(built.vertex_count, body.vertex_count);
   // Well under 0.5 s on an idle core; the bound leaves room for a loaded test machine.
@@ -565,7 +565,7 @@ TEST(CatmullClarkTest, SubdividesACubeIntoAClosedQuadMesh) {
                                                    {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
   const std::vector<double> corners = {-1, -1, -1, 1, -1, -1, 1, 1, -1, -1, 1, -1,
                                        -1, -1, 1,  1, -1, 1,  1, 1, 1,  -1, 1, 1};
-  const procedural::Subdivision one = procedural::catmull_clark(cube, 8);
+  const body::procedural::Subdivision one = body::procedural::catmull_clark(cube, 8);
   EXPECT_EQ(one.op.row_count(), 8u + 12u + 6u);
   EXPECT_EQ(one.quads.size(), 24u);
   for (uint32_t r = 0; r < one.op.row_count(); ++r) {
@@ -578,16 +578,16 @@ TEST(CatmullClarkTest, SubdividesACubeIntoAClosedQuadMesh) {
   }
   std::vector<std::vector<uint32_t>> quads;
   for (const auto& q : one.quads) quads.emplace_back(q.begin(), q.end());
-  const procedural::Subdivision two = procedural::catmull_clark(quads, one.op.row_count());
-  const std::vector<double> stepwise = procedural::apply(two.op, procedural::apply(one.op, corners, 3), 3);
-  const std::vector<double> composed = procedural::apply(procedural::compose(two.op, one.op), corners, 3);
+  const body::procedural::Subdivision two = body::procedural::catmull_clark(quads, one.op.row_count());
+  const std::vector<double> stepwise = body::procedural::apply(two.op, body::procedural::apply(one.op, corners, 3), 3);
+  const std::vector<double> composed = body::procedural::apply(body::procedural::compose(two.op, one.op), corners, 3);
   ASSERT_EQ(stepwise.size(), composed.size());
   for (size_t i = 0; i < composed.size(); ++i) {
     EXPECT_NEAR(stepwise[i], composed[i], 1e-12);
     EXPECT_LT(std::fabs(composed[i]), 1.0);
   }
   // A corner of the cube moves to (5/9)(1,1,1) after one step (valence 3).
-  EXPECT_NEAR(procedural::apply(one.op, corners, 3)[18], 5.0 / 9.0, 1e-12);
+  EXPECT_NEAR(body::procedural::apply(one.op, corners, 3)[18], 5.0 / 9.0, 1e-12);
   std::set<std::pair<uint32_t, uint32_t>> directed;
   for (const auto& q : two.quads)
     for (int e = 0; e < 4; ++e) EXPECT_TRUE(directed.emplace(q[e], q[(e + 1) % 4]).second);
@@ -597,7 +597,7 @@ TEST(CatmullClarkTest, SubdividesACubeIntoAClosedQuadMesh) {
 TEST(CatmullClarkTest, RejectsAnOpenMesh) {
   const std::vector<std::vector<uint32_t>> open_box = {
       {0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}};
-  EXPECT_THROW(procedural::catmull_clark(open_box, 8), Error);
+  EXPECT_THROW(body::procedural::catmull_clark(open_box, 8), Error);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "runtime/refine_math.hpp"
+#include "runtime/ops/refine/refine_math.hpp"
 #include "tests/backend_fixture.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
@@ -84,7 +84,7 @@ Scene make_scene(const std::vector<std::pair<uint32_t, uint32_t>>& shape) {
   auto up = [&](std::span<const float> v) { return upload_to(*cpu, v); };
   auto down = [&](const Tensor& t) { return download_from(*cpu, t); };
   const BodyShapes shapes = rig.shape(up(s.betas), s.sequences, false);
-  std::vector<InrPiece> pieces;
+  std::vector<FramePiece> pieces;
   for (const RefinePiece& p : s.pieces) {
     if (p.approach_rows + p.manipulation_rows > 0) pieces.push_back({p.sequence, p.first_row, p.approach_rows + p.manipulation_rows});
     pieces.push_back({p.sequence, p.grid_first, 2 * p.grid_rows});
@@ -130,7 +130,7 @@ Refined refine(Backend& backend, const Scene& s, RefineSettings settings = {}) {
                                &translations, &plan, &summary});
   BodyRig rig(backend, procedural_body());
   const BodyShapes shapes = rig.shape(up(s.betas), s.sequences, false);
-  std::vector<InrPiece> pieces, manipulation;
+  std::vector<FramePiece> pieces, manipulation;
   for (const RefinePiece& p : s.pieces) {
     pieces.push_back({p.sequence, p.first_row, p.approach_rows + p.manipulation_rows});
     pieces.push_back({p.sequence, p.grid_first, 2 * p.grid_rows});
@@ -284,7 +284,7 @@ TEST_P(RefineOpsTest, BadCallsAreNamed) {
   aliased.plan = &rotations;
   expect_error_containing([&] { backend_->refine_pose(good, aliased); }, "two outputs share a tensor");
   Tensor small = backend_->create_tensor(4);
-  const std::vector<InrPiece> manipulation = {{0, 3, 2}};
+  const std::vector<FramePiece> manipulation = {{0, 3, 2}};
   expect_error_containing(
       [&] { backend_->attach_object({manipulation, s.rows, 1, 21}, {&joints, &transforms, &touch, &small, &translations}); },
       "attach_object: operand 'rotations'");

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "runtime/motion_math.hpp"
+#include "runtime/math/motion_math.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
 #include "tests/backend_fixture.hpp"
@@ -76,7 +76,7 @@ Outputs run(Backend& backend, const Inputs& in, uint32_t goal_stride) {
   out.goal_input = down(goal_input), out.bps_rotations = down(bps_rotations), out.x_h = down(x_h);
   out.key_rotations = down(key_rotations), out.key_translations = down(key_translations), out.frames = down(frames);
   // Rows 2s, 2s + 1: segment s's keyframes, taken back to the canonical frame.
-  std::vector<InrPiece> pieces;
+  std::vector<FramePiece> pieces;
   for (uint32_t s = 0; s < 2 * n; ++s) pieces.push_back({s, 2 * s, 2});
   Tensor rotations = up(out.key_rotations), translations = up(out.key_translations);
   backend.segment_to_canonical({pieces, 4 * n, n, kJoints}, {&frames, &rest, &rotations, &translations});
@@ -127,7 +127,7 @@ TEST_F(RequestOpsTest, VulkanMatchesCpuAndTheFramesRoundTrip) {
       for (uint32_t k = 0; k < 2; ++k) {
         const float* given = approach && k == 0 ? &in.start[r * (6 * kJoints + 3)]
                                                 : &in.goal_out[((approach || k == 0) ? r : n + r) * goal_stride];
-        const runtime::Rotation want = runtime::rotation_from_6d(given);
+        const Matrix3 want = runtime::rotation_from_6d(given);
         for (int i = 0; i < 9; ++i) {
           EXPECT_NEAR(a.rotations[(uint64_t{s} * 2 + k) * kJoints * 9 + i], want[i], 1e-5f) << "segment " << s;
         }
@@ -149,7 +149,7 @@ TEST_F(RequestOpsTest, BadInputsAreNamed) {
                           "goal_t_column + 3 runs past goal_row_stride");
   expect_error_containing([&] { cpu->segment_keyframes({1, kJoints, 100}, {&small, &small, &small, &out, &out, &out, &out}); },
                           "goal_row_stride 100 < 6 joints + 3");
-  const std::vector<InrPiece> pieces = {{2, 0, 1}};
+  const std::vector<FramePiece> pieces = {{2, 0, 1}};
   expect_error_containing([&] { cpu->segment_to_canonical({pieces, 1, 1, kJoints}, {&small, &small, &out, &out}); },
                           "piece 0 uses sequence 2 of 2");
 }

@@ -86,7 +86,7 @@ TEST_F(SmplxRigTest, VulkanMatchesCpuWithPoseCorrectives) {
   const std::vector<float> rest = preset_pose("rest");
   rotations.insert(rotations.end(), rest.begin(), rest.end());
   const std::vector<float> translations = {0.1f, 0.9f, -0.3f, 0, 0, 0};
-  const std::vector<InrPiece> pieces = {{0, 0, 2}};
+  const std::vector<FramePiece> pieces = {{0, 0, 2}};
   std::vector<float> outputs[2][2];
   Backend* backends[2] = {cpu.get(), vulkan.get()};
   for (int b = 0; b < 2; ++b) {

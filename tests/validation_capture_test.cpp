@@ -15,8 +15,8 @@ TEST(ValidationCapture, AMisuseProducesAMessage) {
     info.size = 0;  // invalid: VUID-VkBufferCreateInfo-size-00912
     info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     VkBuffer buffer = VK_NULL_HANDLE;
-    vkCreateBuffer(context->device().handle(), &info, nullptr, &buffer);
-    if (buffer != VK_NULL_HANDLE) vkDestroyBuffer(context->device().handle(), buffer, nullptr);
+    vkCreateBuffer(engine::device_of(*context).handle(), &info, nullptr, &buffer);
+    if (buffer != VK_NULL_HANDLE) vkDestroyBuffer(engine::device_of(*context).handle(), buffer, nullptr);
   }
   ASSERT_FALSE(validation_messages().empty());
   EXPECT_NE(validation_messages().front().find("VkBufferCreateInfo"), std::string::npos) << joined_messages();

@@ -120,7 +120,7 @@ TEST(Manifest, PaperSizesMatchModelSpec) {
   EXPECT_EQ(m.inbetween_input(), 663u);
   EXPECT_EQ(m.time_embedding_size(), 17u);
   EXPECT_EQ(m.inr_output(), 333u);
-  // MODEL-SPEC section 8: P = sum r(out + in) + out, about 21k.
+  // docs/MODEL.md, "Sizes": P = sum r(out + in) + out, about 21k.
   EXPECT_EQ(m.connector_size(), 8u * (256 + 17) + 256 + 3 * (8u * (256 + 273) + 256) + 8u * (333 + 273) + 333);
   EXPECT_EQ(m.goal_net_input(), 10u + 3 + 1024 + 7 + 16);
 }
@@ -376,7 +376,7 @@ TEST(Model, NetworkSizesCountEveryParameter) {
   }
   EXPECT_EQ(total, expected);
   EXPECT_EQ(tensors, expected_tensors(m).size());
-  EXPECT_GT(total, 11'000'000u);  // MODEL-SPEC: the connector alone holds about 11M
+  EXPECT_GT(total, 11'000'000u);  // docs/MODEL.md: the connector alone holds about 11M
 }
 
 }  // namespace

@@ -17,8 +17,8 @@ inline constexpr uint32_t kBodyShapes = 10;                       // β used by 
 inline constexpr uint32_t kPoseFeatures = 9 * (kBodyJoints - 1);  // 486: (R_j - I), j >= 1
 
 // Named surface points. Stage 4 needs the right palm and the five right fingertips (thumb,
-// index, middle, ring, pinky, MODEL-SPEC section 6); the contact head needs the eight foot
-// markers in MODEL-SPEC section 5 order. Extras are carried through for the user.
+// index, middle, ring, pinky, docs/MODEL.md, "Stage 4"); the contact head needs the eight foot
+// markers in docs/MODEL.md, "Stage 3" order. Extras are carried through for the user.
 struct BodyMarker {
   std::string name;
   uint32_t vertex = 0;
@@ -56,9 +56,9 @@ struct BodyModel {
   uint32_t triangle_count() const { return static_cast<uint32_t>(faces.size() / 3); }
 };
 
-// The SMPL-X joint names in joint order (MODEL-SPEC section 1).
+// The SMPL-X joint names in joint order (docs/MODEL.md, "Conventions").
 extern const std::array<const char*, kBodyJoints> kSmplxJointNames;
-// The SMPL-X parent list (MODEL-SPEC section 1).
+// The SMPL-X parent list (docs/MODEL.md, "Conventions").
 extern const std::array<int32_t, kBodyJoints> kSmplxParents;
 
 // Checks every size and invariant (finite values, indices in range, parents ordered, weights
@@ -78,7 +78,7 @@ struct SmplxLoadOptions {
 BodyModel load_smplx(const std::filesystem::path& npz, const SmplxLoadOptions& options = {});
 
 // The SMPL-X marker table: fingertips, heels and toes are the smplx package's vertex ids
-// (MODEL-SPEC section 6); the palm and the balls of the feet, which have none, are found on
+// (docs/MODEL.md, "Stage 4"); the palm and the balls of the feet, which have none, are found on
 // `body`'s rest mesh by the rules in docs/BODY.md.
 MarkerTable default_smplx_markers(const BodyModel& body);
 

@@ -14,7 +14,7 @@
 
 namespace toho {
 
-// 6D rotations (MODEL-SPEC section 1, "rows" convention) -> row-major 3x3, `count` of them.
+// 6D rotations (docs/MODEL.md, "Conventions", "rows" convention) -> row-major 3x3, `count` of them.
 struct Rot6dParams {
   uint32_t count = 0;
 };
@@ -29,7 +29,7 @@ struct Rot6dOperands {
 //   pose_features = (R_j - I) for j = 1..54, row-major   (the posedirs input; optional)
 // with J the sequence's shape-blended rest joints and t the frame's translation.
 struct ForwardKinematicsParams {
-  std::span<const InrPiece> pieces;
+  std::span<const FramePiece> pieces;
   uint32_t rows = 0;
   uint32_t sequences = 0;
   std::span<const int32_t> parents;  // kBodyJoints entries, parents[0] = -1, parents[j] < j
@@ -48,7 +48,7 @@ struct ForwardKinematicsOperands {
 // for the `vertices` vertices of a subset (the markers) or of the whole mesh. Influences are
 // a fixed count per vertex (zero weights pad); joint ids travel as uint32 words, bit for bit.
 struct SkinParams {
-  std::span<const InrPiece> pieces;
+  std::span<const FramePiece> pieces;
   uint32_t rows = 0;
   uint32_t sequences = 0;
   uint32_t vertices = 0;

@@ -47,7 +47,7 @@ class BodyRig {
   // betas: sequences x kBodyShapes.
   BodyShapes shape(const Tensor& betas, uint32_t sequences, bool with_mesh) const;
   // rotations: rows x 55 x 9 local rotations (row-major), translations: rows x 3.
-  BodyFrames pose(const BodyShapes& shapes, std::span<const InrPiece> pieces, uint32_t rows, const Tensor& rotations,
+  BodyFrames pose(const BodyShapes& shapes, std::span<const FramePiece> pieces, uint32_t rows, const Tensor& rotations,
                   const Tensor& translations, const BodyPoseOptions& options = {}) const;
 
  private:
@@ -63,7 +63,7 @@ class BodyRig {
   };
   Subset make_subset(std::span<const uint32_t> vertices) const;
   Tensor blend_shapes(const Subset& subset, const Tensor& betas, uint32_t sequences) const;
-  Tensor skin(const Subset& subset, const Tensor& shaped, const BodyShapes& shapes, std::span<const InrPiece> pieces,
+  Tensor skin(const Subset& subset, const Tensor& shaped, const BodyShapes& shapes, std::span<const FramePiece> pieces,
               uint32_t rows, const Tensor& transforms, const Tensor* pose_features) const;
 
   Backend& backend_;

@@ -16,9 +16,11 @@
 
 namespace toho {
 
+class Context;
 namespace engine {
 class Device;
-}
+Device& device_of(Context& context);
+}  // namespace engine
 
 // Where tensors live. `automatic` maps memory directly on unified-memory devices and uses
 // device-local memory with staging copies elsewhere; the other two force one way (tests use
@@ -68,9 +70,11 @@ class Context {
   // The VkPipelineCache contents, for a host that persists them between runs.
   std::vector<uint8_t> pipeline_cache_data() const;
 
-  engine::Device& device() { return *device_; }
 
  private:
+  // The engine's device behind this context; internal (engine/device.hpp, engine::device_of).
+  friend engine::Device& engine::device_of(Context& context);
+
   explicit Context(std::unique_ptr<engine::Device> device);
   std::unique_ptr<engine::Device> device_;
 };

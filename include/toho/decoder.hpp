@@ -1,7 +1,7 @@
 #pragma once
-// Stages 1 and 2 of TOHO (MODEL-SPEC sections 2-4): the object-parameters sampler and the goal
+// Stages 1 and 2 of TOHO (docs/MODEL.md, "Building blocks" to "Stage 2"): the object-parameters sampler and the goal
 // net are both a GOAL-style cVAE decoder D, made resident on one backend and run on its linear
-// op; and the host-side builders of their raw inputs, in MODEL-SPEC's concatenation order.
+// op; and the host-side builders of their raw inputs, in docs/MODEL.md's concatenation order.
 #include <cstdint>
 #include <span>
 #include <string>
@@ -30,7 +30,7 @@ class CvaeDecoder {
   const std::string& prefix() const { return prefix_; }
   uint32_t input_size() const { return input_size_; }
   uint32_t hidden_size() const { return hidden_size_; }
-  // Every head, side by side in MODEL-SPEC order.
+  // Every head, side by side in docs/MODEL.md order.
   uint32_t output_size() const { return output_size_; }
   const std::vector<Head>& heads() const { return heads_; }
   // Throws toho::Error for a name the network does not have.
@@ -64,7 +64,7 @@ class CvaeDecoder {
   Layer heads_layer_;  // every head's weight rows stacked: output_size x hidden_size
 };
 
-// The parts of the object sampler's input (MODEL-SPEC section 3), each `rows` x its size,
+// The parts of the object sampler's input (docs/MODEL.md, "Stage 1"), each `rows` x its size,
 // row-major; the members are in concatenation order.
 struct ObjectSamplerInputParts {
   std::span<const float> z;            // object_latent
@@ -77,7 +77,7 @@ struct ObjectSamplerInputParts {
 std::vector<float> object_sampler_input(const ModelManifest& manifest, uint32_t rows,
                                         const ObjectSamplerInputParts& parts);
 
-// The parts of the goal net's input (MODEL-SPEC section 4), as above.
+// The parts of the goal net's input (docs/MODEL.md, "Stage 2"), as above.
 struct GoalNetInputParts {
   std::span<const float> betas;        // betas
   std::span<const float> t_o;          // 3

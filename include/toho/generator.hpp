@@ -1,5 +1,5 @@
 #pragma once
-// The whole TOHO request (MODEL-SPEC section 7) on one backend: from a task, an object at its
+// The whole TOHO request (docs/MODEL.md, "The whole request") on one backend: from a task, an object at its
 // initial pose and a human's shape and start pose to a complete human-object motion.
 //
 //   stage 1  object sampler (cVAE decoder): where the task takes the object
@@ -50,7 +50,7 @@ struct GenerateRequest {
   Matrix3 object_rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // initial pose, world
   std::array<float, 3> object_translation{};
   std::array<float, kBodyShapes> betas{};
-  std::vector<float> start_pose;               // 55 x 6 (6D, MODEL-SPEC rows); empty: the rest pose
+  std::vector<float> start_pose;               // 55 x 6 (6D, docs/MODEL.md rows); empty: the rest pose
   std::array<float, 3> start_translation{};    // SMPL-X transl, world
   uint64_t seed = 0;
   // Which latent stream of `seed` the request draws from (Philox key (seed), counter (stream,

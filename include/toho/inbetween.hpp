@@ -1,5 +1,5 @@
 #pragma once
-// Stage 3 of TOHO, the motion inbetweener (MODEL-SPEC section 5): a hypernetwork turns two
+// Stage 3 of TOHO, the motion inbetweener (docs/MODEL.md, "Stage 3"): a hypernetwork turns two
 // keyframes into the weights of an implicit neural representation F(τ), synthesized once and
 // kept on the backend (a Motion), which is then evaluated at any τ vectors, for many
 // sequences at once, in chunks of bounded memory.
@@ -15,7 +15,7 @@
 namespace toho {
 
 // Two keyframes of one segment, in the segment frame: poses as 6D per joint (6 * joints
-// floats, MODEL-SPEC "rows" convention) and SMPL-X translations.
+// floats, docs/MODEL.md "rows" convention) and SMPL-X translations.
 struct SegmentKeyframes {
   std::vector<float> start_pose, end_pose;
   std::array<float, 3> start_translation{}, end_translation{};
@@ -51,7 +51,7 @@ class Inbetweener {
   Motion synthesize(std::span<const SegmentKeyframes> segments, InbetweenProfile* profile = nullptr) const;
 
   // The same from keyframes already on the backend (the four-stage runtime's path: nothing
-  // is read back): x_h is sequences x inbetween_input (raw, MODEL-SPEC section 5, segment
+  // is read back): x_h is sequences x inbetween_input (raw, docs/MODEL.md, "Stage 3", segment
   // frame), key_rotations sequences x 2 x joints x 9 (start, end; row-major), key_translations
   // sequences x 6. All sequences form one group: at most group_capacity() of them.
   Motion synthesize_on_device(const Tensor& x_h, const Tensor& key_rotations, const Tensor& key_translations,
@@ -99,7 +99,7 @@ class Motion {
   // Records the evaluation of `pieces` (rows of `tau`, sequences of this motion) into device
   // tensors, rows x joints x 9, rows x 3 and rows x contacts; nothing is read back. For a motion
   // of one group (synthesize_on_device), as the four-stage runtime makes them.
-  void record(std::span<const InrPiece> pieces, const Tensor& tau, uint32_t rows, Tensor& rotations,
+  void record(std::span<const FramePiece> pieces, const Tensor& tau, uint32_t rows, Tensor& rotations,
               Tensor& translations, Tensor* contacts) const;
 
   static constexpr uint32_t kDefaultChunkFrames = 16384;
@@ -107,7 +107,7 @@ class Motion {
  private:
   friend class Inbetweener;
   struct State;
-  void record_chunk(const Inbetweener::Group& group, std::span<const InrPiece> pieces, uint32_t rows,
+  void record_chunk(const Inbetweener::Group& group, std::span<const FramePiece> pieces, uint32_t rows,
                     const Tensor& tau, Tensor& act_a, Tensor& act_b, Tensor& y, Tensor& rotations,
                     Tensor& translations, Tensor* contact_logits, InbetweenProfile* profile) const;
   explicit Motion(std::shared_ptr<const State> state);

@@ -1,11 +1,12 @@
 #pragma once
-// The three ops of the motion inbetweener beyond the linear layer (MODEL-SPEC section 5):
+// The three ops of the motion inbetweener beyond the linear layer (docs/MODEL.md, "Stage 3"):
 // FMM weight synthesis, one INR layer over a ragged batch of frames, and output assembly.
 // Frames are addressed by pieces: each piece is a run of consecutive rows of the frame
 // buffers (τ, activations, outputs) that belong to one sequence, whose weights it uses.
 #include <cstdint>
 #include <span>
 
+#include "toho/frame_piece.hpp"
 #include "toho/linear.hpp"
 #include "toho/tensor.hpp"
 
@@ -31,16 +32,10 @@ struct FmmOperands {
   Tensor* bias = nullptr;             // sequences x out
 };
 
-struct InrPiece {
-  uint32_t sequence = 0;
-  uint32_t first_row = 0;
-  uint32_t rows = 0;
-};
-
 // Y[row] = act(W[s] · concat[X[row], γ(τ[row])] + b[s]) for every row of every piece.
 // x_features == 0 is the first layer (input γ(τ) alone; x may be null).
 struct InrLayerParams {
-  std::span<const InrPiece> pieces;
+  std::span<const FramePiece> pieces;
   uint32_t rows = 0;       // rows of the frame buffers
   uint32_t sequences = 0;  // weight sets in `weight`
   uint32_t out_features = 0;
@@ -62,7 +57,7 @@ struct InrLayerOperands {
 // Per frame: rotations from the 6D pose, trajectory (1-τ) t_1 + τ t_T + t_off, the τ-domain
 // endpoint blend with the keyframes (slerp per joint, lerp of translation), contact logits.
 struct InrOutputParams {
-  std::span<const InrPiece> pieces;
+  std::span<const FramePiece> pieces;
   uint32_t rows = 0;
   uint32_t sequences = 0;
   uint32_t joints = 0;

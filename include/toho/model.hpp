@@ -1,5 +1,5 @@
 #pragma once
-// A TOHO model: its manifest (every hyperparameter of ../shared/MODEL-SPEC.md) and its weights,
+// A TOHO model: its manifest (every hyperparameter of docs/MODEL.md) and its weights,
 // read from and written to one toho-weights file (docs/WEIGHTS.md).
 #include <cstddef>
 #include <cstdint>
@@ -49,7 +49,7 @@ struct ModelManifest {
   std::string to_json() const;
 };
 
-// "paper" (MODEL-SPEC defaults) or "demo" (smaller); throws toho::Error for another name.
+// "paper" (docs/MODEL.md defaults) or "demo" (smaller); throws toho::Error for another name.
 ModelManifest manifest_preset(std::string_view name);
 
 struct TensorSpec {

@@ -1,5 +1,5 @@
 #pragma once
-// The object of a request (MODEL-SPEC sections 4 and 7): a triangle mesh or a point cloud in
+// The object of a request (docs/MODEL.md, "Stage 2" and "The whole request"): a triangle mesh or a point cloud in
 // object-local coordinates (metres; the object's pose refers to its origin), and the surface
 // points the goal net's BPS feature is computed from. docs/OBJECTS.md describes the formats,
 // the sampling, the built-in objects, the errors and the warnings.
@@ -32,7 +32,7 @@ struct ObjectLoadOptions {
   float scale = 1.0f;            // multiplies every coordinate (e.g. 0.001 for a file in mm)
 };
 
-// The radius of the goal net's BPS ball (MODEL-SPEC section 4) and the distances past which an
+// The radius of the goal net's BPS ball (docs/MODEL.md, "Stage 2") and the distances past which an
 // object gets a warning: its far parts, or all of it, are not seen by the BPS feature.
 inline constexpr float kBpsBallRadius = 0.15f;
 inline constexpr float kObjectReachWarning = 0.3f;     // max |p| from the origin

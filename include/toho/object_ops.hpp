@@ -1,5 +1,5 @@
 #pragma once
-// The object ops of stages 2 and 4 (MODEL-SPEC sections 4 and 6):
+// The object ops of stages 2 and 4 (docs/MODEL.md, "Stage 2" and "Stage 4"):
 //   bps_encode     the goal net's object feature, min distances from a fixed basis
 //   object_motion  the object carried by the right hand: Kabsch per frame, then eqs. 7-8
 #include <cstdint>
@@ -34,7 +34,7 @@ struct BpsOperands {
 // nearest rotation the solver reaches), then rot_n = R_n^T rot_1 and
 // t_n = c_n + R_n^T (t_1 - c_1), c = mean of the six markers.
 struct ObjectMotionParams {
-  std::span<const InrPiece> pieces;
+  std::span<const FramePiece> pieces;
   uint32_t rows = 0;
   uint32_t sequences = 0;
   uint32_t marker_stride = 0;  // markers per row in `markers` (the first six are used)

@@ -1,7 +1,7 @@
 #pragma once
 // Counter-based random numbers (Philox4x32-10, Salmon et al., SC'11): the n-th block of a
 // stream is a pure function of (key, counter), so every request's latents are the same on
-// every backend, in any batch, in any order (MODEL-SPEC section 7).
+// every backend, in any batch, in any order (docs/MODEL.md, "The whole request").
 #include <array>
 #include <cstdint>
 #include <span>

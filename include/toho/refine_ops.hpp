@@ -113,7 +113,7 @@ struct RefinePoseOperands {
 //   rot_n = W_n.R W_1.R^T rot_1 (projected onto the rotations through its quaternion),
 //   t_n = W_n.R W_1.R^T (t_1 - W_1.p) + W_n.p.
 struct AttachObjectParams {
-  std::span<const InrPiece> pieces;
+  std::span<const FramePiece> pieces;
   uint32_t rows = 0;
   uint32_t sequences = 0;
   uint32_t wrist = 21;

@@ -3,7 +3,7 @@
 // stage's inputs on the device, so that a chunk of requests needs no host round trip.
 // Requests are laid out in blocks: goal-net rows [0, N) are the touch rows and [N, 2N) the
 // task rows; inbetweener sequences [0, N) are the approach segments and [N, 2N) the
-// manipulation segments of requests 0..N-1 (MODEL-SPEC sections 3-7).
+// manipulation segments of requests 0..N-1 (docs/MODEL.md, "Stage 1" to "The whole request").
 #include <cstdint>
 #include <span>
 
@@ -29,7 +29,7 @@ struct ObjectPlacementOperands {
 };
 
 // Stage 2 -> stage 3: the keyframes of both segments of each request, in each segment's own
-// frame (MODEL-SPEC section 5: the start keyframe's pelvis J_0 + t projected onto the ground
+// frame (docs/MODEL.md, "Stage 3": the start keyframe's pelvis J_0 + t projected onto the ground
 // at the origin, its facing R·z projected onto the ground along +z). The approach runs from
 // the start state to the touch keyframe, the manipulation from touch to task. 6D inputs are
 // decoded and re-encoded, so the hypernetwork sees proper rotations.
@@ -51,7 +51,7 @@ struct SegmentKeyframesOperands {
 // Stage 3's frames back from their segment's frame: R_root <- Y^T R_root and
 // t <- Y^T (t + J_0) + o - J_0, with Y the yaw of `frames` and J_0 the request's pelvis.
 struct SegmentToCanonicalParams {
-  std::span<const InrPiece> pieces;  // sequence = segment index in [0, 2 requests)
+  std::span<const FramePiece> pieces;  // sequence = segment index in [0, 2 requests)
   uint32_t rows = 0;
   uint32_t requests = 0;
   uint32_t joints = 0;

@@ -90,7 +90,7 @@ class Frames(unittest.TestCase):
         self.assertTrue(bool(torch.all(torch.linalg.det(Y) > 0)))
 
     def test_start_state_is_canonical(self):
-        """The start pelvis lands on the y axis and the start facing on +z (MODEL-SPEC 1)."""
+        """The start pelvis lands on the y axis and the start facing on +z (docs/MODEL.md, "Conventions")."""
         b = self.fx.body64
         betas = torch.randn(4, 10, generator=self.g, dtype=torch.float64)
         J0 = BD.rest_joints(b, betas)[:, 0]
@@ -353,7 +353,7 @@ class TauDraws(unittest.TestCase):
         torch.testing.assert_close(tau[:40], IB.held_out_tau(40), atol=0, rtol=0)  # row k: window k
 
     def test_schedules(self):
-        """The engine's schedules (runtime/tau_schedule.cpp)."""
+        """The engine's schedules (runtime/pipeline/tau_schedule.cpp)."""
         np.testing.assert_allclose(IB.tau_dense_start(5, 2.0), np.array([0, 1, 3, 7, 15]) / 15.0)
         np.testing.assert_allclose(IB.tau_dense_end(5, 2.0), 1 - np.array([15, 7, 3, 1, 0]) / 15.0)
         np.testing.assert_allclose(IB.tau_speed_curve(np.array([0, 0.5, 1.0]), np.array([2.0, 2, 2]), 11),

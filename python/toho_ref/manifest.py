@@ -223,7 +223,7 @@ PRESETS = ("paper", "demo", "tiny")
 
 
 def preset(name: str, provenance: str | None = None) -> Manifest:
-    """``paper`` (MODEL-SPEC defaults), ``demo`` (docs/WEIGHTS.md) or ``tiny`` (test fixtures)."""
+    """``paper`` (docs/MODEL.md defaults), ``demo`` (docs/WEIGHTS.md) or ``tiny`` (test fixtures)."""
     if provenance is None:
         provenance = f"untrained: toho_ref preset {name}"
     d = _paper_dict(provenance)

@@ -1,4 +1,4 @@
-"""PyTorch reference of the TOHO networks in inference form (MODEL-SPEC sections 2-5,
+"""PyTorch reference of the TOHO networks in inference form (docs/MODEL.md, "Building blocks" to "Stage 3",
 docs/WEIGHTS.md "The computation").
 
 Module attribute names follow the tensor schema, so ``Model.state_dict()`` keys are exactly the
@@ -233,7 +233,7 @@ class BPS(nn.Module):
 # ----------------------------------------------------------------------------------------------
 
 def rot6d_to_matrix(r6: torch.Tensor) -> torch.Tensor:
-    """MODEL-SPEC "rows" convention: r6 = first two ROWS of R. [..., 6] -> [..., 3, 3]."""
+    """docs/MODEL.md "rows" convention: r6 = first two ROWS of R. [..., 6] -> [..., 3, 3]."""
     a1, a2 = r6[..., 0:3], r6[..., 3:6]
     b1 = a1 / torch.linalg.norm(a1, dim=-1, keepdim=True)
     b2 = a2 - (b1 * a2).sum(-1, keepdim=True) * b1

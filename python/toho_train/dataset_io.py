@@ -10,7 +10,7 @@ from typing import Dict
 
 import numpy as np
 
-JOINTS = 55  # SMPL-X joints (MODEL-SPEC section 1); no torch import, so numpy-only readers can use this
+JOINTS = 55  # SMPL-X joints (docs/MODEL.md, "Conventions"); no torch import, so numpy-only readers can use this
 
 OBJECT_POINTS = 2048
 CONTACT_HEIGHT = 0.05   # m: a foot marker this close to the ground ...

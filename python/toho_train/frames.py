@@ -1,5 +1,5 @@
-"""The canonical frame and the segment frames (MODEL-SPEC sections 1 and 5), as the engine builds
-them (runtime/generator.cpp `CanonicalFrame` and `prepare`, runtime/cpu_request_ops.cpp
+"""The canonical frame and the segment frames (docs/MODEL.md, "Conventions" and "Stage 3"), as the engine builds
+them (runtime/pipeline/generator.cpp `CanonicalFrame` and `prepare`, runtime/ops/request/cpu_request_ops.cpp
 `cpu_segment_keyframes` / `cpu_segment_to_canonical`).
 
 A frame is a yaw Y and a ground-plane origin o: x_frame = Y (x_world - o). Y turns the start

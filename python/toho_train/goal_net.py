@@ -1,4 +1,4 @@
-"""Training objective of the goal net (paper section 3.3, GOAL's GNet losses, MODEL-SPEC section 4):
+"""Training objective of the goal net (paper section 3.3, GOAL's GNet losses, docs/MODEL.md, "Stage 2"):
 a cVAE whose encoder sees the condition and the whole grasp, and whose decoder is the engine's
 network.
 

@@ -1,4 +1,4 @@
-"""Training objective of the motion inbetweener (paper eq. 5, MODEL-SPEC section 5), trained
+"""Training objective of the motion inbetweener (paper eq. 5, docs/MODEL.md, "Stage 3"), trained
 directly (no batch norm; its input Norm holds the training windows' statistics of x_h).
 
 Continuous tau (docs/TRAINING.md, "Continuous τ"): every training step draws fresh tau per
@@ -68,7 +68,7 @@ def tau_grid(n: int, rng=None, jitter: float = 0.0) -> np.ndarray:
 
 
 def tau_dense_start(n: int, q: float) -> np.ndarray:
-    """The engine's tau_dense_start (runtime/tau_schedule.cpp): tau_i = (q^i - 1) / (q^(n-1) - 1),
+    """The engine's tau_dense_start (runtime/pipeline/tau_schedule.cpp): tau_i = (q^i - 1) / (q^(n-1) - 1),
     intervals growing by q (q > 1: small steps at the start)."""
     i = np.arange(n, dtype=np.float64)
     if n == 1 or q == 1.0:

@@ -1,4 +1,4 @@
-"""Training objective of the object parameters sampler (paper eq. 2, MODEL-SPEC section 3): a cVAE
+"""Training objective of the object parameters sampler (paper eq. 2, docs/MODEL.md, "Stage 1"): a cVAE
 whose encoder sees [condition, target] and whose decoder is the engine's network.
 
   condition = [onehot(task), beta, t_o_init, r_o_init (6D)]       (canonical frame)

@@ -1,11 +1,11 @@
-"""The whole four-stage request in PyTorch, mirroring the engine (runtime/generator.cpp and the
+"""The whole four-stage request in PyTorch, mirroring the engine (runtime/pipeline/generator.cpp and the
 cpu ops it records), so that `toho generate` can be checked against PyTorch on the same inputs
 and the trained model can be evaluated without the engine.
 
-What is mirrored, step by step (MODEL-SPEC sections 1, 3-7):
+What is mirrored, step by step (docs/MODEL.md, "Conventions", 3-7):
 
 - latents: Philox4x32-10 keyed by the seed, counter (stream low word, stage, block, stream high
-  word), Box-Muller in double (runtime/philox.cpp), bit for bit;
+  word), Box-Muller in double (runtime/math/philox.cpp), bit for bit;
 - `prepare`: the canonical frame (start pelvis on the ground, start facing along +z; toho_train.frames,
   as in training), the start keyframe and the object's initial pose in it;
 - stage 1 (object sampler), `object_placement` (t_final = t_init + t_off, R_final = R(r_off) R_init),
@@ -41,7 +41,7 @@ from .frames import (frame_from_start, points_from_frame, points_to_frame, pose_
                      rotations_from_frame, rotations_to_frame, transl_from_frame, transl_to_frame)
 
 # ----------------------------------------------------------------------------------------------
-# Philox4x32-10 and the latents (runtime/philox.cpp)
+# Philox4x32-10 and the latents (runtime/math/philox.cpp)
 # ----------------------------------------------------------------------------------------------
 
 _M0, _M1 = 0xD2511F53, 0xCD9E8D57
@@ -94,7 +94,7 @@ def standard_normals(seed: int, stream: int, stage: int, count: int, temperature
 
 
 # ----------------------------------------------------------------------------------------------
-# tau schedules (runtime/tau_schedule.cpp; the curve form is not ported)
+# tau schedules (runtime/pipeline/tau_schedule.cpp; the curve form is not ported)
 # ----------------------------------------------------------------------------------------------
 
 def tau_uniform(frames: int) -> np.ndarray:
@@ -182,7 +182,7 @@ def shaped_pelvis(body: Body, betas: torch.Tensor) -> torch.Tensor:
 
 
 # ----------------------------------------------------------------------------------------------
-# Kabsch (runtime/kabsch.hpp's minimizer) and the object in the hand (eqs. 6-8)
+# Kabsch (runtime/math/kabsch.hpp's minimizer) and the object in the hand (eqs. 6-8)
 # ----------------------------------------------------------------------------------------------
 
 def kabsch(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:

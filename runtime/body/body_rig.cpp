@@ -108,7 +108,7 @@ BodyShapes BodyRig::shape(const Tensor& betas, uint32_t sequences, bool with_mes
 }
 
 Tensor BodyRig::skin(const Subset& subset, const Tensor& shaped, const BodyShapes& shapes,
-                     std::span<const InrPiece> pieces, uint32_t rows, const Tensor& transforms,
+                     std::span<const FramePiece> pieces, uint32_t rows, const Tensor& transforms,
                      const Tensor* pose_features) const {
   Tensor offsets;
   if (pose_features != nullptr) {
@@ -133,7 +133,7 @@ Tensor BodyRig::skin(const Subset& subset, const Tensor& shaped, const BodyShape
   return posed;
 }
 
-BodyFrames BodyRig::pose(const BodyShapes& shapes, std::span<const InrPiece> pieces, uint32_t rows,
+BodyFrames BodyRig::pose(const BodyShapes& shapes, std::span<const FramePiece> pieces, uint32_t rows,
                          const Tensor& rotations, const Tensor& translations, const BodyPoseOptions& options) const {
   if (options.mesh && !shapes.mesh.valid()) {
     throw Error("body rig: the mesh was asked for, but the shapes were blended without it (shape(..., with_mesh))");

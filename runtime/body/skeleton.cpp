@@ -1,4 +1,4 @@
-// The SMPL-X joint tree (MODEL-SPEC section 1): every body model of the engine uses it.
+// The SMPL-X joint tree (docs/MODEL.md, "Conventions"): every body model of the engine uses it.
 #include "toho/body.hpp"
 
 namespace toho {

@@ -14,7 +14,7 @@
 
 #include "runtime/export/export_input.hpp"
 #include "runtime/export/glb_writer.hpp"
-#include "runtime/motion_math.hpp"
+#include "runtime/math/motion_math.hpp"
 #include "toho/error.hpp"
 #include "toho/motion_export.hpp"
 #include "weights_format/safetensors.hpp"
@@ -44,7 +44,7 @@ std::vector<float> quaternion_track(std::span<const float> rotations, uint64_t f
   out.reserve(frames * 4);
   runtime::Quaternion previous{0, 0, 0, 1};
   for (uint64_t f = 0; f < frames; ++f) {
-    runtime::Rotation r;
+    Matrix3 r;
     std::copy_n(rotations.begin() + static_cast<std::ptrdiff_t>(f * stride + offset), 9, r.begin());
     runtime::Quaternion q = runtime::quaternion_from_rotation(r);
     const float dot = q[0] * previous[0] + q[1] * previous[1] + q[2] * previous[2] + q[3] * previous[3];

@@ -9,7 +9,7 @@
 
 #include "runtime/export/refinement_json.hpp"
 #include "runtime/export/export_input.hpp"
-#include "runtime/shortest_number.hpp"
+#include "runtime/math/shortest_number.hpp"
 #include "toho/error.hpp"
 #include "toho/motion_export.hpp"
 #include "weights_format/safetensors.hpp"
@@ -130,7 +130,7 @@ void write_motion_json(const std::filesystem::path& path, const MotionExportInpu
                                    {"rotation", nested(m.final_object_rotation, std::vector<uint64_t>{3, 3})}};
 
   const uint64_t contacts = m.contacts.empty() ? 0 : m.contacts.size() / n;
-  // The contact head's markers, in MODEL-SPEC section 5 order (kFixedMarkerNames after the hand's six).
+  // The contact head's markers, in docs/MODEL.md, "Stage 3" order (kFixedMarkerNames after the hand's six).
   if (contacts == 8) {
     document["contact_names"] = std::vector<std::string>(kFixedMarkerNames.begin() + 6, kFixedMarkerNames.end());
   }

@@ -1,6 +1,6 @@
 #include "runtime/export/refinement_json.hpp"
 
-#include "runtime/shortest_number.hpp"
+#include "runtime/math/shortest_number.hpp"
 
 namespace toho::exports {
 

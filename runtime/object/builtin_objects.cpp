@@ -1,6 +1,6 @@
 // Built-in objects, made in code so that a request needs no file: closed, outward-oriented
 // triangle meshes in metres, origin at the object's centre, y up (sizes in docs/OBJECTS.md).
-// Angles go through procedural::cos_sin, not libm, so the vertices (and hence the surface
+// Angles go through body::procedural::cos_sin, not libm, so the vertices (and hence the surface
 // samples) are the same bits on every machine.
 #include <algorithm>
 #include <functional>
@@ -13,10 +13,10 @@
 namespace toho {
 namespace {
 
-using procedural::cos_sin;
-using procedural::kPi;
-using procedural::Vec2;
-using procedural::Vec3;
+using body::procedural::cos_sin;
+using body::procedural::kPi;
+using body::procedural::Vec2;
+using body::procedural::Vec3;
 
 constexpr uint32_t kAroundSegments = 48;  // around a turned profile: 1 mm chords at r = 8 cm
 

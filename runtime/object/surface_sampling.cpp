@@ -1,4 +1,4 @@
-// Area-weighted surface sampling (MODEL-SPEC section 4: the BPS feature of a mesh is computed
+// Area-weighted surface sampling (docs/MODEL.md, "Stage 2": the BPS feature of a mesh is computed
 // from points sampled on its surface). Everything is IEEE double + - * / sqrt in a fixed order
 // (and the build turns FMA contraction off), so the samples are bit-identical everywhere.
 #include "runtime/object/surface_sampling.hpp"

@@ -1,5 +1,5 @@
 """Numpy forward kinematics over frames and the rotation helpers the motion builders use.
-Conventions as the engine (MODEL-SPEC section 1): y up, the body faces +z, its left is +x;
+Conventions as the engine (docs/MODEL.md, "Conventions"): y up, the body faces +z, its left is +x;
 G_j is joint j's global rotation, so a world bone vector is G_j times its rest vector."""
 from __future__ import annotations
 

@@ -8,7 +8,7 @@
 
 #include "runtime/body/procedural/cage_tube.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 namespace {
 
 constexpr uint32_t kTorsoColumns = 12;  // column 0 faces +z, column 3 is the left side (+x)
@@ -361,4 +361,4 @@ class CageBuilder {
 
 BodyCage build_body_cage(const BodyParams& params) { return CageBuilder(params).build(); }
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

@@ -7,7 +7,7 @@
 #include "runtime/body/procedural/body_skeleton.hpp"
 #include "runtime/body/procedural/polygon_mesh.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 struct BodyCage {
   PolygonMesh mesh;   // compacted, closed, counter-clockwise seen from outside
@@ -16,4 +16,4 @@ struct BodyCage {
 
 BodyCage build_body_cage(const BodyParams& params);
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

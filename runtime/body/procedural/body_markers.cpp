@@ -6,7 +6,7 @@
 
 #include "toho/error.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 namespace {
 
 // The vertex with the highest score among those `accept` lets through; ties keep the lowest id.
@@ -90,4 +90,4 @@ MarkerTable find_markers(const SkinnedSurface& s, const Skeleton& skeleton) {
   return table;
 }
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

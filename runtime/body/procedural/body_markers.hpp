@@ -8,7 +8,7 @@
 #include "runtime/body/procedural/vec3.hpp"
 #include "toho/body.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 struct SkinnedSurface {
   std::span<const Vec3> positions;
@@ -18,4 +18,4 @@ struct SkinnedSurface {
 
 MarkerTable find_markers(const SkinnedSurface& surface, const Skeleton& skeleton);
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

@@ -5,7 +5,7 @@
 
 #include "toho/body.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 struct BodyParams {
   double stature = 1.0;         // uniform scale about the floor under the pelvis
@@ -61,4 +61,4 @@ inline BodyParams shape_step(uint32_t direction) {
 }
 static_assert(kBodyShapes == 10, "shape_step names ten directions");
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

@@ -1,6 +1,6 @@
 #include "runtime/body/procedural/body_skeleton.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 namespace {
 
 // Template proportions of a 1.70 m adult, from SMPL's neutral joints: hip joints 9 cm below the
@@ -88,4 +88,4 @@ Skeleton make_skeleton(const BodyParams& params) {
   return s;
 }
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

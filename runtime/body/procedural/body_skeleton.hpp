@@ -10,7 +10,7 @@
 #include "runtime/body/procedural/vec3.hpp"
 #include "toho/body.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 // Joint ids (kSmplxJointNames order).
 namespace joint {
@@ -45,4 +45,4 @@ Skeleton make_skeleton(const BodyParams& params);
 inline constexpr double kTemplateFloorY = -0.96;
 Vec3 apply_stature(const Vec3& p, double stature);
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

@@ -4,7 +4,7 @@
 
 #include "toho/error.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 Frame make_frame(const Vec3& axis, const Vec3& u_hint, const Vec3& v_hint) {
   Frame f;
@@ -87,4 +87,4 @@ size_t Tube::corner_toward(const Vec2& direction) const {
   return best;
 }
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

@@ -8,7 +8,7 @@
 #include "runtime/body/procedural/polygon_mesh.hpp"
 #include "runtime/body/procedural/vec3.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 // An orthonormal frame: rings lie in the (u, v) plane, the tube runs along `axis`.
 struct Frame {
@@ -55,4 +55,4 @@ class Tube {
   std::vector<Vec2> directions_;
 };
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

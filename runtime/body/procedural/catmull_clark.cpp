@@ -7,7 +7,7 @@
 
 #include "toho/error.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw Error("catmull-clark: " + what); }
@@ -166,4 +166,4 @@ std::vector<double> apply(const SparseRows& op, std::span<const double> values, 
   return out;
 }
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

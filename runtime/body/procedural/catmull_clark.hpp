@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 // Row-major sparse matrix: row r holds (columns[k], values[k]) for k in [offsets[r], offsets[r+1]).
 struct SparseRows {
@@ -35,4 +35,4 @@ SparseRows compose(const SparseRows& outer, const SparseRows& inner);
 // op * values, values being column_count rows of `width` numbers each.
 std::vector<double> apply(const SparseRows& op, std::span<const double> values, size_t width);
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

@@ -7,7 +7,7 @@
 
 #include "toho/error.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw Error("procedural body cage: " + what); }
@@ -198,4 +198,4 @@ void PolygonMesh::check_closed_manifold() const {
   }
 }
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

@@ -8,7 +8,7 @@
 
 #include "runtime/body/procedural/vec3.hpp"
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 struct JointWeight {
   uint32_t joint = 0;
@@ -57,4 +57,4 @@ class PolygonMesh {
   uint32_t face_count() const { return static_cast<uint32_t>(faces.size()); }
 };
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

@@ -14,7 +14,7 @@
 #include "toho/error.hpp"
 
 namespace toho {
-namespace procedural {
+namespace body::procedural {
 namespace {
 
 constexpr int kSubdivisionLevels = 2;
@@ -122,10 +122,10 @@ BodyModel build_procedural_body() {
   return body;
 }
 
-}  // namespace procedural
+}  // namespace body::procedural
 
 const BodyModel& procedural_body() {
-  static const BodyModel body = procedural::build_procedural_body();
+  static const BodyModel body = body::procedural::build_procedural_body();
   return body;
 }
 

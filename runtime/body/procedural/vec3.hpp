@@ -4,7 +4,7 @@
 // instruction set: the body must come out bit-identical everywhere.
 #include <cmath>
 
-namespace toho::procedural {
+namespace toho::body::procedural {
 
 struct Vec2 {
   double x = 0, y = 0;
@@ -72,4 +72,4 @@ inline Vec2 cos_sin(double angle) {
   }
 }
 
-}  // namespace toho::procedural
+}  // namespace toho::body::procedural

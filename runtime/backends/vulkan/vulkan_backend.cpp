@@ -1,0 +1,448 @@
+#include "runtime/backends/vulkan/vulkan_backend.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <vector>
+
+#include "runtime/ops/body/body_plan.hpp"
+#include "runtime/ops/body/body_validation.hpp"
+#include "runtime/ops/inr/inr_plan.hpp"
+#include "runtime/ops/inr/inr_validation.hpp"
+#include "runtime/ops/object/object_plan.hpp"
+#include "runtime/ops/object/object_validation.hpp"
+#include "runtime/ops/refine/refine_plan.hpp"
+#include "runtime/ops/refine/refine_validation.hpp"
+#include "runtime/ops/request/request_plan.hpp"
+#include "runtime/ops/request/request_validation.hpp"
+#include "runtime/ops/linear/linear_validation.hpp"
+#include "runtime/core/tensor_storage.hpp"
+#include "toho/error.hpp"
+#include "toho_kernels/shaders.hpp"
+
+namespace toho {
+namespace runtime {
+namespace {
+
+class VulkanTensorStorage final : public TensorStorage {
+ public:
+  VulkanTensorStorage(const void* owner, size_t elements, const std::shared_ptr<engine::BufferArena>& arena,
+                      engine::BufferSlice slice)
+      : TensorStorage(owner, elements), arena_(arena), slice_(slice) {}
+  // A tensor that outlives its Context finds the arena gone: its memory went with the device.
+  ~VulkanTensorStorage() override {
+    if (auto arena = arena_.lock()) arena->release(slice_);
+  }
+  const engine::BufferSlice& slice() const { return slice_; }
+
+ private:
+  std::weak_ptr<engine::BufferArena> arena_;
+  engine::BufferSlice slice_;
+};
+
+// Operands reach here validated (present, made by this backend): a plain cast.
+const engine::BufferSlice& slice_of(const Tensor* tensor) {
+  return static_cast<const VulkanTensorStorage&>(*tensor->storage()).slice();
+}
+
+template <typename Push>
+std::span<const std::byte> bytes_of(const Push& push) {
+  return {reinterpret_cast<const std::byte*>(&push), sizeof(push)};
+}
+
+uint32_t ceil_div(uint64_t a, uint64_t b) { return static_cast<uint32_t>((a + b - 1) / b); }
+
+}  // namespace
+
+template <typename Push>
+void VulkanBackend::dispatch_items(const engine::ComputePipeline& pipeline,
+                                   std::span<const engine::BufferBinding> bindings, Push push, uint32_t Push::*base,
+                                   uint32_t items, int axis, std::array<uint32_t, 3> groups) {
+  const uint32_t per_dispatch = device_.caps().max_workgroup_count[axis];
+  for (uint32_t first = 0; first < items; first += per_dispatch) {
+    push.*base = first;
+    groups[axis] = std::min(per_dispatch, items - first);
+    stream_.dispatch(pipeline, bindings, bytes_of(push), groups);
+  }
+}
+
+VulkanBackend::VulkanBackend(Context& context, const VulkanBackendOptions& options, const LinearTiling& tiling)
+    : device_(engine::device_of(context)), options_(options), tiling_(tiling), stream_(device_) {}
+
+std::string VulkanBackend::name() const {
+  return "vulkan (" + device_.caps().name + ", linear " +
+         to_string(resolve_linear_variant(device_.caps(), options_.linear_variant)) + ")";
+}
+
+Tensor VulkanBackend::create_tensor(size_t elements) {
+  if (elements == 0) throw Error("vulkan backend: cannot create a tensor of 0 elements");
+  const auto& arena = device_.tensor_arena();
+  const engine::BufferSlice slice = arena->allocate(elements * sizeof(float));
+  auto storage = std::make_shared<VulkanTensorStorage>(this, elements, arena, slice);
+  // New tensors read as zeros on every path, like the cpu backend's.
+  if (slice.mapped) {
+    std::memset(slice.mapped + slice.offset, 0, slice.size);
+  } else {
+    std::vector<float> zeros(elements, 0.0f);
+    write(Tensor(storage), zeros);
+  }
+  return Tensor(std::move(storage));
+}
+
+void VulkanBackend::write(const Tensor& tensor, std::span<const float> data) {
+  const auto& slice =
+      static_cast<VulkanTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "vulkan", "write")).slice();
+  if (data.empty()) return;
+  const uint64_t bytes = data.size_bytes();
+  if (slice.mapped) {
+    // Recorded or running commands that use this tensor must see the old contents: let them finish.
+    if (stream_.recording_touches(slice)) {
+      stream_.submit_and_wait();
+    } else if (stream_.in_flight_touches(slice)) {
+      stream_.wait_in_flight();
+    }
+    std::memcpy(slice.mapped + slice.offset, data.data(), bytes);
+    return;
+  }
+  auto& staging = device_.staging_arena();
+  const engine::BufferSlice upload = staging.allocate(bytes);
+  std::memcpy(upload.mapped + upload.offset, data.data(), bytes);
+  stream_.copy(upload, slice, bytes);
+  stream_.after_completion([&staging, upload] { staging.release(upload); });
+}
+
+void VulkanBackend::read(const Tensor& tensor, std::span<float> data) {
+  const auto& slice =
+      static_cast<VulkanTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "vulkan", "read")).slice();
+  if (data.empty()) return;
+  const uint64_t bytes = data.size_bytes();
+  if (slice.mapped) {
+    // Waits only for the work this tensor depends on: a batch already in flight that wrote it
+    // need not hold back what is being recorded now.
+    if (stream_.recording_touches(slice)) {
+      stream_.submit_and_wait();
+    } else if (stream_.in_flight_touches(slice)) {
+      stream_.wait_in_flight();
+    }
+    std::memcpy(data.data(), slice.mapped + slice.offset, bytes);
+    return;
+  }
+  auto& staging = device_.staging_arena();
+  const engine::BufferSlice download = staging.allocate(bytes);
+  stream_.copy(slice, download, bytes);
+  try {
+    stream_.submit_and_wait();
+  } catch (...) {
+    staging.release(download);
+    throw;
+  }
+  std::memcpy(data.data(), download.mapped + download.offset, bytes);
+  staging.release(download);
+}
+
+LinearPlan VulkanBackend::plan(const LinearParams& params) const {
+  return plan_linear(device_.caps(), options_.linear_variant, tiling_, params);
+}
+
+void VulkanBackend::linear(const LinearParams& params, const LinearOperands& ops) {
+  const LinearLayout layout = resolve_linear_layout(params);
+  validate_linear_operands(params, layout, ops, this, "vulkan");
+  LinearPlan linear_plan = plan(params);
+  const auto& pipeline =
+      device_.pipelines().get(*linear_plan.shader, linear_plan.interface, linear_plan.constants);
+
+  // Unused bindings get x: a valid, read-only buffer the kernel never touches.
+  const auto& x = slice_of(ops.x);
+  const engine::BufferBinding bindings[] = {
+      {x, false},
+      {slice_of(ops.weight), false},
+      {params.has_bias ? slice_of(ops.bias) : x, false},
+      {params.residual != ResidualMode::none ? slice_of(ops.residual) : x, false},
+      {slice_of(ops.y), true},
+  };
+  for (uint32_t first = 0; first < linear_plan.items; first += linear_plan.items_per_dispatch) {
+    linear_plan.push.item_base = first;
+    const uint32_t items = std::min(linear_plan.items_per_dispatch, linear_plan.items - first);
+    stream_.dispatch(pipeline, bindings, bytes_of(linear_plan.push), {linear_plan.groups_x, items, 1});
+  }
+  keep_alive({ops.x, ops.weight, ops.bias, ops.residual, ops.y});
+}
+
+void VulkanBackend::keep_alive(std::initializer_list<const Tensor*> tensors) {
+  for (const Tensor* t : tensors) {
+    if (t != nullptr) stream_.keep_alive(t->shared_storage());
+  }
+}
+
+Tensor VulkanBackend::upload_pieces(std::span<const FramePiece> pieces) {
+  static_assert(sizeof(FramePiece) == 3 * sizeof(uint32_t));
+  return upload_words({reinterpret_cast<const uint32_t*>(pieces.data()), 3 * pieces.size()});
+}
+
+Tensor VulkanBackend::upload_words(std::span<const uint32_t> words) {
+  // The words travel as floats bit for bit (memcpy, no arithmetic); the kernels read them as uint.
+  std::vector<float> floats(words.size());
+  std::memcpy(floats.data(), words.data(), words.size_bytes());
+  Tensor tensor = create_tensor(floats.size());
+  write(tensor, floats);
+  stream_.keep_alive(tensor.shared_storage());
+  return tensor;
+}
+
+void VulkanBackend::fmm_synthesize(const FmmParams& p, const FmmOperands& o) {
+  validate_fmm(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::fmm_synthesize, {5, sizeof(FmmPushConstants)}, {});
+  const engine::BufferBinding bindings[] = {{slice_of(o.connector), false}, {slice_of(o.w_shared), false},
+                                            {slice_of(o.b_shared), false},  {slice_of(o.weight), true},
+                                            {slice_of(o.bias), true}};
+  FmmPushConstants push{p.out_features, p.in_features, p.w_row_stride, p.rank, p.connector_stride,
+                        p.a_offset,     p.b_offset,    p.db_offset,    0};
+  dispatch_items(pipeline, bindings, push, &FmmPushConstants::sequence_base, p.sequences, 1,
+                 {ceil_div(uint64_t{p.out_features} * p.w_row_stride, kFmmWorkgroup), 0, 1});
+  keep_alive({o.connector, o.w_shared, o.b_shared, o.weight, o.bias});
+}
+
+void VulkanBackend::inr_layer(const InrLayerParams& p, const InrLayerOperands& o) {
+  const uint32_t largest = validate_inr_layer(p, o, this, "vulkan");
+  const InrLayerTiling tiling = inr_layer_tiling(device_.caps());
+  const bool vec4_k = p.x_features % 4 == 0 && p.x_row_stride % 4 == 0 && p.w_row_stride % 4 == 0;
+  const auto& pipeline = device_.pipelines().get(kernels::inr_layer, {6, sizeof(InrLayerPushConstants)},
+                                                 inr_layer_constants(tiling, p, vec4_k));
+  const Tensor pieces = upload_pieces(p.pieces);
+  const auto& tau = slice_of(o.tau);
+  const engine::BufferBinding bindings[] = {{p.x_features > 0 ? slice_of(o.x) : tau, false},
+                                            {tau, false},
+                                            {slice_of(&pieces), false},
+                                            {slice_of(o.weight), false},
+                                            {slice_of(o.bias), false},
+                                            {slice_of(o.y), true}};
+  InrLayerPushConstants push{p.out_features, p.x_features,  1 + 2 * p.time_frequencies, p.x_row_stride,
+                             p.w_row_stride, p.y_row_stride, 0};
+  const uint32_t groups_x = ceil_div(largest, tiling.tile_m) *
+                            ceil_div(p.out_features, uint64_t{tiling.workgroup} * tiling.tile_n);
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  dispatch_items(pipeline, bindings, push, &InrLayerPushConstants::piece_base, piece_count, 1, {groups_x, 0, 1});
+  keep_alive({o.x, o.tau, o.weight, o.bias, o.y});
+}
+
+void VulkanBackend::inr_output(const InrOutputParams& p, const InrOutputOperands& o) {
+  const uint32_t largest = validate_inr_output(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::inr_output, {8, sizeof(InrOutputPushConstants)}, {});
+  const Tensor pieces = upload_pieces(p.pieces);
+  const auto& rotations = slice_of(o.rotations);
+  // Without contacts the binding gets the rotations buffer; the kernel writes no contact then.
+  const engine::BufferBinding bindings[] = {{slice_of(o.y), false},
+                                            {slice_of(o.tau), false},
+                                            {slice_of(&pieces), false},
+                                            {slice_of(o.key_rotations), false},
+                                            {slice_of(o.key_translations), false},
+                                            {rotations, true},
+                                            {slice_of(o.translations), true},
+                                            {p.contact_count > 0 ? slice_of(o.contacts) : rotations, true}};
+  InrOutputPushConstants push{p.joints, p.y_row_stride, p.contact_count, 0, p.blend_tau};
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  dispatch_items(pipeline, bindings, push, &InrOutputPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kOutputWorkgroup), 0, 1});
+  keep_alive({o.y, o.tau, o.key_rotations, o.key_translations, o.rotations, o.translations, o.contacts});
+}
+
+void VulkanBackend::rot6d_to_matrix(const Rot6dParams& p, const Rot6dOperands& o) {
+  validate_rot6d(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::rot6d_to_matrix, {2, sizeof(Rot6dPushConstants)}, {});
+  const engine::BufferBinding bindings[] = {{slice_of(o.rot6d), false}, {slice_of(o.matrices), true}};
+  const uint64_t per_dispatch = uint64_t{device_.caps().max_workgroup_count[0]} * kBodyWorkgroup;
+  for (uint64_t first = 0; first < p.count; first += per_dispatch) {
+    const Rot6dPushConstants push{p.count, static_cast<uint32_t>(first)};
+    stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(std::min(per_dispatch, p.count - first), kBodyWorkgroup), 1, 1});
+  }
+  keep_alive({o.rot6d, o.matrices});
+}
+
+void VulkanBackend::forward_kinematics(const ForwardKinematicsParams& p, const ForwardKinematicsOperands& o) {
+  const uint32_t largest = validate_forward_kinematics(p, o, this, "vulkan");
+  const auto& pipeline =
+      device_.pipelines().get(kernels::forward_kinematics, {8, sizeof(ForwardKinematicsPushConstants)}, {});
+  const Tensor pieces = upload_pieces(p.pieces);
+  const Tensor parents = upload_words({reinterpret_cast<const uint32_t*>(p.parents.data()), p.parents.size()});
+  const auto& joints = slice_of(o.joints);
+  // Without pose features the binding gets the joints buffer; the kernel writes none then.
+  const engine::BufferBinding bindings[] = {{slice_of(o.rotations), false},
+                                            {slice_of(o.translations), false},
+                                            {slice_of(o.rest_joints), false},
+                                            {slice_of(&pieces), false},
+                                            {slice_of(&parents), false},
+                                            {joints, true},
+                                            {slice_of(o.transforms), true},
+                                            {p.pose_features ? slice_of(o.pose_features) : joints, true}};
+  ForwardKinematicsPushConstants push{0, p.pose_features ? 1u : 0u};
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  dispatch_items(pipeline, bindings, push, &ForwardKinematicsPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kBodyWorkgroup), 0, 1});
+  keep_alive({o.rotations, o.translations, o.rest_joints, o.joints, o.transforms, o.pose_features});
+}
+
+void VulkanBackend::skin(const SkinParams& p, const SkinOperands& o) {
+  validate_skin(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::skin_vertices, {7, sizeof(SkinPushConstants)}, {});
+  // The grid's y is the row within a piece: longer pieces are cut to the device's limit.
+  const uint32_t max_rows = device_.caps().max_workgroup_count[1];
+  std::vector<FramePiece> cut;
+  for (const FramePiece& piece : p.pieces) {
+    for (uint32_t done = 0; done < piece.rows; done += max_rows) {
+      cut.push_back({piece.sequence, piece.first_row + done, std::min(max_rows, piece.rows - done)});
+    }
+  }
+  uint32_t largest = 0;
+  for (const FramePiece& piece : cut) largest = std::max(largest, piece.rows);
+  const Tensor pieces = upload_pieces(cut);
+  const auto& shaped = slice_of(o.shaped);
+  const engine::BufferBinding bindings[] = {{shaped, false},
+                                            {slice_of(o.influence_joints), false},
+                                            {slice_of(o.influence_weights), false},
+                                            {p.pose_offsets ? slice_of(o.pose_offsets) : shaped, false},
+                                            {slice_of(o.transforms), false},
+                                            {slice_of(&pieces), false},
+                                            {slice_of(o.posed), true}};
+  SkinPushConstants push{p.vertices, p.influences, p.pose_offsets ? 1u : 0u, 0};
+  const auto piece_count = static_cast<uint32_t>(cut.size());
+  dispatch_items(pipeline, bindings, push, &SkinPushConstants::piece_base, piece_count, 2,
+                 {ceil_div(p.vertices, kBodyWorkgroup), largest, 0});
+  keep_alive({o.shaped, o.influence_joints, o.influence_weights, o.pose_offsets, o.transforms, o.posed});
+}
+
+void VulkanBackend::bps_encode(const BpsParams& p, const BpsOperands& o) {
+  validate_bps(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::bps_encode, {4, sizeof(BpsPushConstants)}, {});
+  const engine::BufferBinding bindings[] = {{slice_of(o.points), false},
+                                            {slice_of(o.rotations), false},
+                                            {slice_of(o.basis), false},
+                                            {slice_of(o.out), true}};
+  BpsPushConstants push{p.points, p.basis_points, p.out_row_stride, p.out_column, 0};
+  dispatch_items(pipeline, bindings, push, &BpsPushConstants::request_base, p.requests, 1,
+                 {ceil_div(p.basis_points, kObjectWorkgroup), 0, 1});
+  keep_alive({o.points, o.rotations, o.basis, o.out});
+}
+
+void VulkanBackend::object_motion(const ObjectMotionParams& p, const ObjectMotionOperands& o) {
+  const uint32_t largest = validate_object_motion(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::object_motion, {5, sizeof(ObjectMotionPushConstants)}, {});
+  const Tensor pieces = upload_pieces(p.pieces);
+  const engine::BufferBinding bindings[] = {{slice_of(o.markers), false},
+                                            {slice_of(o.touch_objects), false},
+                                            {slice_of(&pieces), false},
+                                            {slice_of(o.rotations), true},
+                                            {slice_of(o.translations), true}};
+  ObjectMotionPushConstants push{p.marker_stride, 0};
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  dispatch_items(pipeline, bindings, push, &ObjectMotionPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kObjectWorkgroup), 0, 1});
+  keep_alive({o.markers, o.touch_objects, o.rotations, o.translations});
+}
+
+void VulkanBackend::object_placement(const ObjectPlacementParams& p, const ObjectPlacementOperands& o) {
+  validate_object_placement(p, o, this, "vulkan");
+  const auto& pipeline =
+      device_.pipelines().get(kernels::object_placement, {4, sizeof(ObjectPlacementPushConstants)}, {});
+  const engine::BufferBinding bindings[] = {{slice_of(o.sampler_out), false},
+                                            {slice_of(o.initial), false},
+                                            {slice_of(o.goal_input), true},
+                                            {slice_of(o.bps_rotations), true}};
+  const ObjectPlacementPushConstants push{p.requests, p.sampler_row_stride, p.goal_row_stride, p.goal_t_column};
+  stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(p.requests, kRequestWorkgroup), 1, 1});
+  keep_alive({o.sampler_out, o.initial, o.goal_input, o.bps_rotations});
+}
+
+void VulkanBackend::segment_keyframes(const SegmentKeyframesParams& p, const SegmentKeyframesOperands& o) {
+  validate_segment_keyframes(p, o, this, "vulkan");
+  const auto& pipeline =
+      device_.pipelines().get(kernels::segment_keyframes, {7, sizeof(SegmentKeyframesPushConstants)}, {});
+  const engine::BufferBinding bindings[] = {{slice_of(o.goal_out), false},         {slice_of(o.start), false},
+                                            {slice_of(o.rest_joints), false},      {slice_of(o.x_h), true},
+                                            {slice_of(o.key_rotations), true},     {slice_of(o.key_translations), true},
+                                            {slice_of(o.frames), true}};
+  const SegmentKeyframesPushConstants push{p.requests, p.joints, p.goal_row_stride};
+  stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(2ull * p.requests, kRequestWorkgroup), 1, 1});
+  keep_alive({o.goal_out, o.start, o.rest_joints, o.x_h, o.key_rotations, o.key_translations, o.frames});
+}
+
+void VulkanBackend::segment_to_canonical(const SegmentToCanonicalParams& p, const SegmentToCanonicalOperands& o) {
+  const uint32_t largest = validate_segment_to_canonical(p, o, this, "vulkan");
+  const auto& pipeline =
+      device_.pipelines().get(kernels::segment_to_canonical, {5, sizeof(SegmentToCanonicalPushConstants)}, {});
+  const Tensor pieces = upload_pieces(p.pieces);
+  const engine::BufferBinding bindings[] = {{slice_of(o.frames), false},
+                                            {slice_of(o.rest_joints), false},
+                                            {slice_of(&pieces), false},
+                                            {slice_of(o.rotations), true},
+                                            {slice_of(o.translations), true}};
+  SegmentToCanonicalPushConstants push{p.requests, p.joints, 0};
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  dispatch_items(pipeline, bindings, push, &SegmentToCanonicalPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kRequestWorkgroup), 0, 1});
+  keep_alive({o.frames, o.rest_joints, o.rotations, o.translations});
+}
+
+void VulkanBackend::refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o) {
+  validate_refine_pose(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::refine_pose, {13, sizeof(RefinePosePushConstants)}, {});
+  static_assert(sizeof(RefinePiece) == 6 * sizeof(uint32_t));
+  const Tensor pieces =
+      upload_words({reinterpret_cast<const uint32_t*>(p.pieces.data()), 6 * p.pieces.size()});
+  // A request without object points still binds a buffer there (the kernel reads none).
+  const Tensor* points = p.object_points > 0 ? o.object_points : o.touch_objects;
+  const engine::BufferBinding bindings[] = {
+      {slice_of(o.joints), false},    {slice_of(o.transforms), false},    {slice_of(o.markers), false},
+      {slice_of(o.contacts), false},  {slice_of(o.time), false},          {slice_of(o.touch_objects), false},
+      {slice_of(o.sampler_out), false}, {slice_of(points), false},        {slice_of(&pieces), false},
+      {slice_of(o.rotations), true},  {slice_of(o.translations), true},   {slice_of(o.plan), true},
+      {slice_of(o.summary), true}};
+  const RefineRig& r = p.rig;
+  const RefineSettings& s = p.settings;
+  const RefinePosePushConstants push{static_cast<uint32_t>(p.pieces.size()),
+                                     p.marker_stride,
+                                     p.object_points,
+                                     p.sampler_row_stride,
+                                     (s.feet ? 1u : 0u) | (s.hand ? 2u : 0u),
+                                     pack_bytes(r.hip[0], r.knee[0], r.ankle[0], r.hip[1]),
+                                     pack_bytes(r.knee[1], r.ankle[1], r.arm_parent, r.shoulder),
+                                     pack_bytes(r.elbow, r.wrist, r.palm_marker, r.foot_marker_first),
+                                     s.contact_on,
+                                     s.contact_off,
+                                     s.plant_height_on,
+                                     s.plant_height_off,
+                                     s.plant_speed_on,
+                                     s.plant_speed_off,
+                                     s.blend_seconds,
+                                     s.reach_seconds,
+                                     s.max_reach,
+                                     s.max_lean};
+  stream_.dispatch(pipeline, bindings, bytes_of(push),
+                   {ceil_div(static_cast<uint64_t>(p.pieces.size()), kRefineWorkgroup), 1, 1});
+  keep_alive({o.joints, o.transforms, o.markers, o.contacts, o.time, o.touch_objects, o.sampler_out, points,
+              o.rotations, o.translations, o.plan, o.summary});
+}
+
+void VulkanBackend::attach_object(const AttachObjectParams& p, const AttachObjectOperands& o) {
+  const uint32_t largest = validate_attach_object(p, o, this, "vulkan");
+  const auto& pipeline = device_.pipelines().get(kernels::attach_object, {6, sizeof(AttachObjectPushConstants)}, {});
+  const Tensor pieces = upload_pieces(p.pieces);
+  const engine::BufferBinding bindings[] = {{slice_of(o.joints), false},        {slice_of(o.transforms), false},
+                                            {slice_of(o.touch_objects), false}, {slice_of(&pieces), false},
+                                            {slice_of(o.rotations), true},      {slice_of(o.translations), true}};
+  AttachObjectPushConstants push{p.wrist, 0};
+  const auto piece_count = static_cast<uint32_t>(p.pieces.size());
+  dispatch_items(pipeline, bindings, push, &AttachObjectPushConstants::piece_base, piece_count, 1,
+                 {ceil_div(largest, kRefineWorkgroup), 0, 1});
+  keep_alive({o.joints, o.transforms, o.touch_objects, o.rotations, o.translations});
+}
+
+void VulkanBackend::finish() { stream_.submit_and_wait(); }
+
+void VulkanBackend::flush() { stream_.submit(); }
+
+}  // namespace runtime
+
+std::unique_ptr<Backend> make_vulkan_backend(Context& context, const VulkanBackendOptions& options) {
+  return std::make_unique<runtime::VulkanBackend>(context, options);
+}
+
+}  // namespace toho
