@@ -2,7 +2,7 @@
 cpu ops it records), so that `toho generate` can be checked against PyTorch on the same inputs
 and the trained model can be evaluated without the engine.
 
-What is mirrored, step by step (docs/MODEL.md, "Conventions", 3-7):
+What is mirrored, step by step (docs/MODEL.md, "Conventions" and "Stage 1" to "The whole request"):
 
 - latents: Philox4x32-10 keyed by the seed, counter (stream low word, stage, block, stream high
   word), Box-Muller in double (runtime/math/philox.cpp), bit for bit;

@@ -248,7 +248,7 @@ def main(argv=None) -> int:
     p.add_argument("--body", required=True, help="body npz (`toho body --npz`)")
     p.add_argument("--preset", default="demo", help="manifest preset: paper, demo or tiny")
     p.add_argument("--contact-head", action="store_true",
-                   help="add the INR's 8 foot-contact logits (docs/MODEL.md, "Stage 3"), trained with BCE")
+                   help="add the INR's 8 foot-contact logits (docs/MODEL.md, 'Stage 3'), trained with BCE")
     p.add_argument("--time-frequencies", type=int, default=None,
                    help="K of the INR's time embedding (default: the preset's; docs/TRAINING.md \"Continuous τ\")")
     p.add_argument("--out", required=True, help="toho-weights file to write")
