@@ -2,6 +2,7 @@
 // toho::Error that names the file and says what is wrong.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <span>
@@ -72,6 +73,43 @@ TEST(HostileFile, MissingFileNamesThePath) {
 }
 
 TEST(HostileFile, DirectoryIsNotAModel) { EXPECT_THROW(load_model(kHostileDir), Error); }
+
+// A header of `tensors` empty F32 tensors: valid safetensors, but no TOHO manifest.
+std::vector<std::byte> wide_header(size_t tensors) {
+  std::string header = "{";
+  for (size_t i = 0; i < tensors; ++i) {
+    header += (i ? ",\"t" : "\"t") + std::to_string(i) + "\":{\"dtype\":\"F32\",\"shape\":[0],\"data_offsets\":[0,0]}";
+  }
+  header += "}";
+  std::vector<std::byte> file(8 + header.size());
+  const uint64_t length = header.size();
+  std::memcpy(file.data(), &length, 8);
+  std::memcpy(file.data() + 8, header.data(), header.size());
+  return file;
+}
+
+// Over the tensor limit: refused by count. Before the limit, a 300,000-tensor header took
+// minutes (the JSON parser was quadratic in an object's width); now both sides are linear.
+TEST(HostileFile, TooManyTensorsAreRefusedByCount) {
+  try {
+    load_model(wide_header(65537), "wide.safetensors");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("wide.safetensors: header names 65537 tensors, over the limit of 65536"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// At the limit the header parses (and the file is refused for its missing manifest).
+TEST(HostileFile, AHeaderAtTheTensorLimitParses) {
+  try {
+    load_model(wide_header(65536), "wide.safetensors");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no TOHO manifest"), std::string::npos) << e.what();
+  }
+}
 
 }  // namespace
 }  // namespace toho

@@ -5,7 +5,6 @@
 // value is built. Deep nesting would otherwise overflow the stack later (nlohmann's serializer
 // is recursive, and errors dump what they refuse), and the Python reader refuses what the
 // C++ one must not accept. json_excerpt keeps error messages short whatever the input.
-#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -14,11 +13,13 @@ namespace toho::weights {
 
 inline constexpr int kMaxJsonDepth = 64;
 
-using JsonParseCallback = std::function<bool(int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed)>;
-
-// `where` starts every message ("requests.jsonl:3: not valid JSON: ..."). `callback`, when
-// given, sees every event as nlohmann's parser callbacks do (e.g. to refuse duplicate keys).
-nlohmann::json parse_bounded_json(std::string_view text, const std::string& where, const JsonParseCallback& callback = {});
+// `where` starts every message ("requests.jsonl:3: not valid JSON: ..."). With
+// `duplicate_key`, the first key that an object holds twice is stored there (empty if none);
+// without it, duplicates keep the last value as nlohmann does. Time and memory are linear in
+// the text: the limits are checked by a SAX pass, and the value is then built by the plain
+// parser (nlohmann's callback parser rescans the parent object at every child's end, which made
+// a 300,000-tensor header take minutes).
+nlohmann::json parse_bounded_json(std::string_view text, const std::string& where, std::string* duplicate_key = nullptr);
 
 // value.dump(), cut to at most `limit` characters with "..." (for messages).
 std::string json_excerpt(const nlohmann::json& value, size_t limit = 120);

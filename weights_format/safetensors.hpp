@@ -14,6 +14,8 @@
 namespace toho::weights {
 
 constexpr uint64_t kMaxHeaderBytes = 100ull << 20;
+// A model holds a few hundred tensors; the limit keeps a hostile header small and fast to refuse.
+constexpr uint64_t kMaxTensors = 65536;
 
 struct TensorEntry {
   std::string name;

@@ -16,27 +16,6 @@ using nlohmann::json;
 [[noreturn]] void fail(const std::string& source, const std::string& what) { throw Error(source + ": " + what); }
 
 // nlohmann keeps the last of duplicate keys silently; this callback rejects them instead.
-class DuplicateKeyCheck {
- public:
-  bool operator()(int, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start: open_.emplace_back(); break;
-      case json::parse_event_t::object_end: open_.pop_back(); break;
-      case json::parse_event_t::key: {
-        const auto& key = parsed.get_ref<const std::string&>();
-        if (!open_.back().insert(key).second) duplicate = key;
-        break;
-      }
-      default: break;
-    }
-    return true;
-  }
-  std::string duplicate;
-
- private:
-  std::vector<std::set<std::string>> open_;
-};
-
 uint64_t checked_product(const std::vector<uint64_t>& factors, uint64_t last, bool& overflow) {
   uint64_t product = last;
   for (uint64_t f : factors) overflow = overflow || __builtin_mul_overflow(product, f, &product);
@@ -108,10 +87,14 @@ SafetensorsLayout parse_safetensors(std::span<const std::byte> file, const std::
                      std::to_string(file.size()) + " bytes)");
   }
   const auto* text = reinterpret_cast<const char*>(file.data() + 8);
-  DuplicateKeyCheck duplicates;
-  const json header = parse_bounded_json(std::string_view(text, header_bytes), source + ": header", std::ref(duplicates));
-  if (!duplicates.duplicate.empty()) fail(source, "header names '" + duplicates.duplicate + "' twice");
+  std::string duplicate;
+  const json header = parse_bounded_json(std::string_view(text, header_bytes), source + ": header", &duplicate);
+  if (!duplicate.empty()) fail(source, "header names '" + duplicate + "' twice");
   if (!header.is_object()) fail(source, "header is not a JSON object");
+  const size_t tensors = header.size() - (header.contains("__metadata__") ? 1 : 0);
+  if (tensors > kMaxTensors) {
+    fail(source, "header names " + std::to_string(tensors) + " tensors, over the limit of " + std::to_string(kMaxTensors));
+  }
 
   SafetensorsLayout layout;
   layout.data_offset = 8 + header_bytes;

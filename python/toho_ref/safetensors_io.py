@@ -22,6 +22,7 @@ from .bounded_json import check_json_text
 
 # Same limit as the C++ reader (weights_format/safetensors.hpp: 100 << 20).
 MAX_HEADER_BYTES = 100 << 20
+MAX_TENSORS = 65536  # as weights_format/safetensors.hpp: kMaxTensors
 
 DTYPE_SIZES = {"F32": 4, "F16": 2, "BF16": 2}
 METADATA_KEY = "__metadata__"
@@ -140,6 +141,9 @@ def parse_header(blob: bytes, source: str = "<bytes>"):
         fail(f"header: not valid JSON: {e}")
     if not isinstance(header, dict):
         fail("header is not a JSON object")
+    tensors = len(header) - (METADATA_KEY in header)
+    if tensors > MAX_TENSORS:
+        fail(f"header names {tensors} tensors, over the limit of {MAX_TENSORS}")
 
     data_offset = 8 + n
     data_size = size - data_offset
