@@ -9,6 +9,7 @@
 #include <string>
 
 #include "runtime/math/motion_math.hpp"
+#include "runtime/pipeline/canonical_frame.hpp"
 #include "runtime/pipeline/refine_figures.hpp"
 #include "runtime/pipeline/request_envelope.hpp"
 #include "toho/body_rig.hpp"
@@ -21,26 +22,8 @@
 namespace toho {
 namespace {
 
-using Vec3 = std::array<float, 3>;
-
-// The request's canonical frame (docs/MODEL.md, "Conventions"): x_c = Y (x_w - o), Y a yaw turning
-// the start facing to +z, o the start pelvis on the ground.
-struct CanonicalFrame {
-  float c = 1, s = 0;
-  Vec3 origin{};
-  Vec3 to_canonical(Vec3 v) const { return {c * v[0] - s * v[2], v[1], s * v[0] + c * v[2]}; }
-  Vec3 to_world(Vec3 v) const { return {c * v[0] + s * v[2], v[1], -s * v[0] + c * v[2]}; }
-  // Y · R (to canonical) or Y^T · R (to world), R row-major.
-  Matrix3 rotate(const Matrix3& r, bool to_world) const {
-    Matrix3 out = r;
-    const float sn = to_world ? -s : s;
-    for (int col = 0; col < 3; ++col) {
-      out[col] = c * r[col] - sn * r[6 + col];
-      out[6 + col] = sn * r[col] + c * r[6 + col];
-    }
-    return out;
-  }
-};
+using runtime::CanonicalFrame;
+using runtime::Vec3;
 
 // One valid request, made ready for the device.
 struct Prepared {
