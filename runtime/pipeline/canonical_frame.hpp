@@ -3,6 +3,7 @@
 // the start facing to +z, o the start pelvis on the ground. Stages 1-5 run in it; the host turns
 // what they make back to the world.
 #include <array>
+#include <cmath>
 
 #include "toho/rotation.hpp"
 
@@ -13,6 +14,17 @@ using Vec3 = std::array<float, 3>;
 struct CanonicalFrame {
   float c = 1, s = 0;
   Vec3 origin{};
+
+  // The frame of a start whose root rotation (world) is `root` and whose pelvis (world) is at
+  // `start_pelvis`: facing along the root's z axis on the ground, no turn where that is vertical.
+  static CanonicalFrame of_start(const Matrix3& root, const Vec3& start_pelvis) {
+    CanonicalFrame f;
+    const float fx = root[2], fz = root[8], len = std::sqrt(fx * fx + fz * fz);
+    f.c = len > 1e-6f ? fz / len : 1.0f;
+    f.s = len > 1e-6f ? fx / len : 0.0f;
+    f.origin = {start_pelvis[0], 0.0f, start_pelvis[2]};
+    return f;
+  }
 
   // Y v and Y^T v: directions, or positions relative to the origin.
   Vec3 to_canonical(Vec3 v) const { return {c * v[0] - s * v[2], v[1], s * v[0] + c * v[2]}; }

@@ -11,6 +11,7 @@
 #include "runtime/math/motion_math.hpp"
 #include "runtime/pipeline/canonical_frame.hpp"
 #include "runtime/pipeline/refine_figures.hpp"
+#include "runtime/pipeline/request_checks.hpp"
 #include "runtime/pipeline/request_envelope.hpp"
 #include "toho/body_rig.hpp"
 #include "toho/decoder.hpp"
@@ -40,10 +41,6 @@ struct Prepared {
   const MotionKeyframes* keyframes = nullptr;  // the request's own: stages 1 and 2 are skipped
   std::vector<std::string> warnings;  // the request runs; these go into its GeneratedMotion
 };
-
-std::string field_error(size_t index, const std::string& what) {
-  return "request " + std::to_string(index) + ": " + what;
-}
 
 Matrix3 multiply(const Matrix3& a, const Matrix3& b) {
   Matrix3 c{};
@@ -113,6 +110,7 @@ struct Generator::Impl {
   }
 
   std::string prepare(const GenerateRequest& q, size_t index, const GenerateOptions& options, Prepared& p) const;
+  void place_in_canonical_frame(const GenerateRequest& q, std::span<const float> start_pose, Prepared& p) const;
   // A recorded chunk: what its read back needs.
   struct Pending {
     std::span<const Prepared> chunk;
@@ -148,100 +146,26 @@ struct Generator::Impl {
   Tensor basis;
 };
 
+// A request's checks (runtime/pipeline/request_checks.cpp), then what the device needs of it: its
+// τ schedules, its canonical frame with its start and object in it, the envelope's warnings and
+// its latents. Returns the checks' error, or empty.
 std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, const GenerateOptions& options,
                                      Prepared& p) const {
   const ModelManifest& m = manifest;
+  runtime::CheckedRequest checked;
+  std::string error = runtime::check_request(q, index, m, {sampler.output_size(), goal.output_size()}, checked);
+  if (!error.empty()) return error;
   p.index = index;
-  const auto task = std::find(m.tasks.begin(), m.tasks.end(), q.task);
-  if (task == m.tasks.end()) {
-    std::string known;
-    for (const auto& t : m.tasks) known += (known.empty() ? "" : ", ") + t;
-    return field_error(index, "task '" + q.task + "' is not one of the model's tasks (" + known + ")");
-  }
-  p.task = static_cast<uint32_t>(task - m.tasks.begin());
+  p.task = checked.task;
   p.goal_task = static_cast<uint32_t>(std::find(m.goal_tasks.begin(), m.goal_tasks.end(), q.task) - m.goal_tasks.begin());
-  if (q.keyframes) {
-    const MotionKeyframes& k = *q.keyframes;
-    if (k.sampler_output.size() != sampler.output_size() || k.goal_output.size() != 2ull * goal.output_size()) {
-      return field_error(index, "keyframes hold " + std::to_string(k.sampler_output.size()) + " + " +
-                                    std::to_string(k.goal_output.size()) + " values, this model's are " +
-                                    std::to_string(sampler.output_size()) + " + " +
-                                    std::to_string(2 * goal.output_size()) + " (another model made them)");
-    }
-    for (const auto* values : {&k.sampler_output, &k.goal_output}) {
-      for (float v : *values) {
-        if (!std::isfinite(v)) return field_error(index, "keyframes hold a value that is not finite");
-      }
-    }
-    p.keyframes = &k;
-  } else if (!q.object || q.object->points.empty()) {
-    return field_error(index, "object is missing (no points)");
-  }
-  for (size_t k = 0; k < q.betas.size(); ++k) {
-    if (!std::isfinite(q.betas[k])) return field_error(index, "betas[" + std::to_string(k) + "] is not finite");
-  }
-  const uint32_t pose = m.pose_size();
-  std::vector<float> start_pose = q.start_pose;
-  if (start_pose.empty()) {
-    for (uint32_t j = 0; j < m.joints; ++j) start_pose.insert(start_pose.end(), {1, 0, 0, 0, 1, 0});
-  }
-  if (start_pose.size() != pose) {
-    return field_error(index, "start_pose has " + std::to_string(start_pose.size()) + " values, expected " +
-                                  std::to_string(pose) + " (6D x " + std::to_string(m.joints) + " joints)");
-  }
-  for (size_t k = 0; k < start_pose.size(); ++k) {
-    if (!std::isfinite(start_pose[k])) return field_error(index, "start_pose[" + std::to_string(k) + "] is not finite");
-  }
-  for (int k = 0; k < 3; ++k) {
-    if (!std::isfinite(q.start_translation[k])) return field_error(index, "start_translation is not finite");
-    if (!std::isfinite(q.object_translation[k])) return field_error(index, "object_translation is not finite");
-  }
-  for (float v : q.object_rotation) {
-    if (!std::isfinite(v)) return field_error(index, "object_rotation is not finite");
-  }
-  try {
-    p.tau_approach = q.approach.tau.empty() ? tau_uniform(64) : q.approach.tau;
-    validate_tau(p.tau_approach, "approach tau");
-    std::vector<float> manipulation = q.manipulation.tau.empty() ? tau_uniform(64) : q.manipulation.tau;
-    validate_tau(manipulation, "manipulation tau");
-    p.manipulation_starts_at_zero = manipulation.front() == 0.0f;
-    // Stage 4 needs the touch frame (τ = 0) as its reference.
-    if (!p.manipulation_starts_at_zero) manipulation.insert(manipulation.begin(), 0.0f);
-    p.tau_manipulation = std::move(manipulation);
-  } catch (const Error& e) {
-    return field_error(index, e.what());
-  }
-  for (const SegmentTiming* t : {&q.approach, &q.manipulation}) {
-    if (!(t->duration_seconds > 0) || !std::isfinite(t->duration_seconds)) {
-      return field_error(index, std::string(t == &q.approach ? "approach" : "manipulation") +
-                                    " duration_seconds must be finite and > 0");
-    }
-  }
-
-  // The shaped pelvis J_0 = joint_template[0] + joint_shapedirs[0] · β.
-  for (int c = 0; c < 3; ++c) {
-    double x = body.joint_template[c];
-    for (uint32_t k = 0; k < kBodyShapes; ++k) x += double{body.joint_shapedirs[c * body.shape_count + k]} * q.betas[k];
-    p.pelvis[c] = static_cast<float>(x);
-  }
-  const Matrix3 root = runtime::rotation_from_6d(start_pose.data());
-  const float fx = root[2], fz = root[8], len = std::sqrt(fx * fx + fz * fz);
-  p.frame.c = len > 1e-6f ? fz / len : 1.0f;
-  p.frame.s = len > 1e-6f ? fx / len : 0.0f;
-  p.frame.origin = {p.pelvis[0] + q.start_translation[0], 0.0f, p.pelvis[2] + q.start_translation[2]};
-  // Canonical start: the root turned by Y, t_c = Y (J_0 + t - o) - J_0.
-  Matrix3 root_w;
-  std::copy(root.begin(), root.end(), root_w.begin());
-  const Matrix3 root_c = p.frame.rotate(root_w, false);
-  p.start = start_pose;
-  std::copy_n(root_c.begin(), 6, p.start.begin());
-  const Vec3 pelvis_rel = {p.pelvis[0] + q.start_translation[0] - p.frame.origin[0],
-                           p.pelvis[1] + q.start_translation[1], p.pelvis[2] + q.start_translation[2] - p.frame.origin[2]};
-  const Vec3 t_c = p.frame.to_canonical(pelvis_rel);
-  for (int c = 0; c < 3; ++c) p.start.push_back(t_c[c] - p.pelvis[c]);
-  p.object_rotation = p.frame.rotate(q.object_rotation, false);
-  p.object_translation = p.frame.to_canonical({q.object_translation[0] - p.frame.origin[0], q.object_translation[1],
-                                               q.object_translation[2] - p.frame.origin[2]});
+  if (q.keyframes) p.keyframes = &*q.keyframes;
+  p.tau_approach = std::move(checked.tau_approach);
+  std::vector<float> manipulation = std::move(checked.tau_manipulation);
+  p.manipulation_starts_at_zero = manipulation.front() == 0.0f;
+  // Stage 4 needs the touch frame (τ = 0) as its reference.
+  if (!p.manipulation_starts_at_zero) manipulation.insert(manipulation.begin(), 0.0f);
+  p.tau_manipulation = std::move(manipulation);
+  place_in_canonical_frame(q, checked.start_pose, p);
 
   // Outside what the model was trained on: a warning per figure, the request still runs.
   if (m.envelope && q.object) {
@@ -260,6 +184,34 @@ std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, con
   standard_normals(q.seed, stream, LatentStage::goal_touch, options.temperature, p.z_touch);
   standard_normals(q.seed, stream, LatentStage::goal_task, options.temperature, p.z_task);
   return {};
+}
+
+// From the checked start pose (6D per joint, world): the shaped pelvis, the request's canonical
+// frame and, in it, the start (its root turned, then t_c) and the object's initial pose.
+void Generator::Impl::place_in_canonical_frame(const GenerateRequest& q, std::span<const float> start_pose,
+                                              Prepared& p) const {
+  // The shaped pelvis J_0 = joint_template[0] + joint_shapedirs[0] · β.
+  for (int c = 0; c < 3; ++c) {
+    double x = body.joint_template[c];
+    for (uint32_t k = 0; k < kBodyShapes; ++k) x += double{body.joint_shapedirs[c * body.shape_count + k]} * q.betas[k];
+    p.pelvis[c] = static_cast<float>(x);
+  }
+  const Matrix3 root = runtime::rotation_from_6d(start_pose.data());
+  const Vec3 start_pelvis = {p.pelvis[0] + q.start_translation[0], p.pelvis[1] + q.start_translation[1],
+                             p.pelvis[2] + q.start_translation[2]};
+  p.frame = CanonicalFrame::of_start(root, start_pelvis);
+  // Canonical start: the root turned by Y, t_c = Y (J_0 + t - o) - J_0.
+  Matrix3 root_w;
+  std::copy(root.begin(), root.end(), root_w.begin());
+  const Matrix3 root_c = p.frame.rotate(root_w, false);
+  p.start.assign(start_pose.begin(), start_pose.end());
+  std::copy_n(root_c.begin(), 6, p.start.begin());
+  const Vec3 pelvis_rel = {start_pelvis[0] - p.frame.origin[0], start_pelvis[1], start_pelvis[2] - p.frame.origin[2]};
+  const Vec3 t_c = p.frame.to_canonical(pelvis_rel);
+  for (int c = 0; c < 3; ++c) p.start.push_back(t_c[c] - p.pelvis[c]);
+  p.object_rotation = p.frame.rotate(q.object_rotation, false);
+  p.object_translation = p.frame.to_canonical({q.object_translation[0] - p.frame.origin[0], q.object_translation[1],
+                                               q.object_translation[2] - p.frame.origin[2]});
 }
 
 // Stage 1: the object sampler's raw output row per request (t_off, r_off), canonical frame.
