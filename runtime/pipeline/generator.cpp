@@ -7,6 +7,8 @@
 #include <optional>
 #include <cmath>
 #include <string>
+#include <tuple>
+#include <utility>
 
 #include "runtime/math/motion_math.hpp"
 #include "runtime/pipeline/canonical_frame.hpp"
@@ -81,6 +83,81 @@ std::vector<float> padded_object_points(std::span<const Prepared> chunk, std::sp
   return all_points;
 }
 
+// A chunk's frame rows, laid out on the host: per request its approach then manipulation τ,
+// then with stage 5 each request's plan grid rows. Stages 3, 4 and 5 record on these rows.
+struct RowLayout {
+  std::vector<FramePiece> segment_pieces;       // per segment: the rows its motion is evaluated at
+  std::vector<FramePiece> request_pieces;       // per request: its frames, approach then manipulation
+  std::vector<FramePiece> manipulation_pieces;  // per request: its manipulation frames
+  std::vector<FramePiece> posed_pieces;         // what stage 4 poses: the frames, then the grid rows
+  std::vector<RefinePiece> refine_pieces;       // with stage 5: per request its frames and grid rows
+  std::vector<float> taus;                      // per row
+  std::vector<float> times;                     // per row, seconds from the request's start; with stage 5 only
+};
+
+RowLayout lay_out_rows(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
+                       const GenerateOptions& options) {
+  const auto n = static_cast<uint32_t>(chunk.size());
+  std::vector<FramePiece> segment_pieces, request_pieces, manipulation_pieces;
+  std::vector<float> taus, times;
+  for (uint32_t r = 0; r < n; ++r) {
+    const auto first = static_cast<uint32_t>(taus.size());
+    const auto na = static_cast<uint32_t>(chunk[r].tau_approach.size());
+    const auto nm = static_cast<uint32_t>(chunk[r].tau_manipulation.size());
+    taus.insert(taus.end(), chunk[r].tau_approach.begin(), chunk[r].tau_approach.end());
+    taus.insert(taus.end(), chunk[r].tau_manipulation.begin(), chunk[r].tau_manipulation.end());
+    if (options.refine) {
+      const GenerateRequest& q = requests[chunk[r].index];
+      for (float t : chunk[r].tau_approach) times.push_back(frame_time(q, false, t));
+      for (float t : chunk[r].tau_manipulation) times.push_back(frame_time(q, true, t));
+    }
+    segment_pieces.push_back({r, first, na});
+    segment_pieces.push_back({n + r, first + na, nm});
+    request_pieces.push_back({r, first, na + nm});
+    manipulation_pieces.push_back({r, first + na, nm});
+  }
+  // Stage 5 plans on a fixed τ grid per segment, rows after the frames that are not output:
+  // its corrections are then the same at the same τ whatever frames are asked for.
+  std::vector<FramePiece> posed_pieces = request_pieces;
+  std::vector<RefinePiece> refine_pieces;
+  if (options.refine) {
+    const uint32_t grid = plan_grid_rows(options);
+    const std::vector<float> grid_tau = tau_uniform(grid);
+    for (uint32_t r = 0; r < n; ++r) {
+      const GenerateRequest& q = requests[chunk[r].index];
+      const auto first = static_cast<uint32_t>(taus.size());
+      for (int segment = 0; segment < 2; ++segment) {
+        taus.insert(taus.end(), grid_tau.begin(), grid_tau.end());
+        for (float t : grid_tau) times.push_back(frame_time(q, segment == 1, t));
+        segment_pieces.push_back({segment == 0 ? r : n + r, first + segment * grid, grid});
+      }
+      posed_pieces.push_back({r, first, 2 * grid});
+      const auto nm = static_cast<uint32_t>(chunk[r].tau_manipulation.size());
+      refine_pieces.push_back({r, request_pieces[r].first_row, request_pieces[r].rows - nm, nm, first, grid});
+    }
+  }
+  return {std::move(segment_pieces), std::move(request_pieces), std::move(manipulation_pieces),
+          std::move(posed_pieces), std::move(refine_pieces), std::move(taus), std::move(times)};
+}
+
+// What stage 3 records for the stages after it. `scratch` and `motion` are its own inputs and
+// intermediates: kept with the rest until record_chunk returns, so that no tensor is let go
+// sooner than when record_chunk recorded every stage itself.
+struct Stage3Motion {
+  BodyShapes shapes;                         // the chunk's rest joints and markers
+  uint32_t contact_count = 0;                // contact logits per row; 0: the model has no contact head
+  Tensor rotations, translations, contacts;  // per row, canonical: joints x 9, 3, contact_count
+  std::vector<Tensor> scratch;
+  Motion motion;
+};
+
+// What stage 4 records: the body posed at every row, and the object's pose per row (written by
+// stage 4 without stage 5, by stage 5 with it).
+struct Stage4Posed {
+  BodyFrames body;
+  Tensor object_rotations, object_translations;  // per row, canonical: 9, 3
+};
+
 std::vector<float> read(Backend& backend, const Tensor& t) {
   std::vector<float> values(t.size());
   backend.read(t, values);
@@ -125,15 +202,18 @@ struct Generator::Impl {
   };
   Pending record_chunk(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
                        const GenerateOptions& options, GenerateStats* profile) const;
-  // Stage 5 on a chunk whose stage 4 markers are recorded; fills the pending's refine fields and
-  // its joints, object rotations and translations.
-  void record_refinement(Pending& pending, const BodyShapes& shapes, const BodyFrames& posed, const Tensor& initial,
-                         std::span<const GenerateRequest> requests, std::span<const float> times,
-                         std::span<const RefinePiece> pieces, std::span<const FramePiece> manipulation_pieces,
-                         const RefineSettings& settings) const;
-  Tensor record_object_sampler(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests) const;
-  Tensor record_goal_net(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
-                         const Tensor& sampler_out, const Tensor& initial) const;
+  Tensor record_stage1_object_sampler(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests) const;
+  Tensor record_stage2_goal_net(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
+                                const Tensor& sampler_out, const Tensor& initial) const;
+  std::pair<Tensor, Tensor> upload_given_keyframes(std::span<const Prepared> chunk) const;
+  Stage3Motion record_stage3_motion(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
+                                    const Tensor& goal_out, const RowLayout& layout) const;
+  Stage4Posed record_stage4_body_and_object(const Stage3Motion& motion, const RowLayout& layout, uint32_t n,
+                                            const Tensor& initial, bool refine) const;
+  void record_stage5_refinement(Pending& pending, const BodyShapes& shapes, const BodyFrames& posed,
+                                const Tensor& initial, std::span<const GenerateRequest> requests,
+                                std::span<const float> times, std::span<const RefinePiece> pieces,
+                                std::span<const FramePiece> manipulation_pieces, const RefineSettings& settings) const;
   void collect_chunk(const Pending& pending, std::span<const GenerateRequest> requests,
                      std::vector<GeneratedMotion>& out, GenerateStats* profile) const;
 
@@ -214,9 +294,10 @@ void Generator::Impl::place_in_canonical_frame(const GenerateRequest& q, std::sp
                                                q.object_translation[2] - p.frame.origin[2]});
 }
 
-// Stage 1: the object sampler's raw output row per request (t_off, r_off), canonical frame.
-Tensor Generator::Impl::record_object_sampler(std::span<const Prepared> chunk,
-                                              std::span<const GenerateRequest> requests) const {
+// Stage 1, the object sampler: reads each request's object latent, task, betas and the object's
+// initial pose; writes its raw output row per request (t_off, r_off), canonical frame.
+Tensor Generator::Impl::record_stage1_object_sampler(std::span<const Prepared> chunk,
+                                                     std::span<const GenerateRequest> requests) const {
   const ModelManifest& m = manifest;
   const auto n = static_cast<uint32_t>(chunk.size());
   std::vector<float> z, onehot, betas, t_init, r_init;
@@ -232,10 +313,13 @@ Tensor Generator::Impl::record_object_sampler(std::span<const Prepared> chunk,
   return sampler.forward(x_object, n);
 }
 
-// Stage 2: the goal net's rows [0, n) touch (object at its start), [n, 2n) task (at stage 1's
-// target); t_o of the task rows and every BPS feature are written on the device.
-Tensor Generator::Impl::record_goal_net(std::span<const Prepared> chunk, std::span<const GenerateRequest> requests,
-                                        const Tensor& sampler_out, const Tensor& initial) const {
+// Stage 2, the goal net: reads stage 1's rows, the objects' initial poses (`initial`) and points,
+// each request's betas, task and goal latents; writes the goal net's rows [0, n) touch (object at
+// its start), [n, 2n) task (at stage 1's target). t_o of the task rows and every BPS feature are
+// written on the device.
+Tensor Generator::Impl::record_stage2_goal_net(std::span<const Prepared> chunk,
+                                               std::span<const GenerateRequest> requests, const Tensor& sampler_out,
+                                               const Tensor& initial) const {
   const ModelManifest& m = manifest;
   const auto n = static_cast<uint32_t>(chunk.size());
   std::vector<float> goal_betas, goal_t, goal_onehot, goal_z;
@@ -275,52 +359,86 @@ Tensor Generator::Impl::record_goal_net(std::span<const Prepared> chunk, std::sp
   return goal.forward(goal_input, 2 * n);
 }
 
+// Stages 1-5 of a chunk on the backend, nothing read back. A chunk is all fresh requests or all
+// given keyframes (generate() groups them): the latter skip stages 1 and 2.
 Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared> chunk,
                                                        std::span<const GenerateRequest> requests,
                                                        const GenerateOptions& options, GenerateStats* profile) const {
-  const ModelManifest& m = manifest;
   auto stage_start = std::chrono::steady_clock::now();
-  // Profiling only: ends a stage with a finish() so that its work is counted in it.
-  auto end_stage = [&](double* seconds) {
+  // Profiling only: ends stage `stage` (1-5) with a finish() so that its work is counted in it.
+  auto end_stage = [&](size_t stage) {
     if (profile == nullptr) return;
     backend.finish();
     const auto now = std::chrono::steady_clock::now();
-    *seconds += std::chrono::duration<double>(now - stage_start).count();
+    profile->stage_seconds[stage - 1] += std::chrono::duration<double>(now - stage_start).count();
     stage_start = now;
   };
   const auto n = static_cast<uint32_t>(chunk.size());
-  const uint32_t joints = m.joints;
-
-  std::vector<float> betas, initial;
+  // The objects' initial poses (rotation, translation; canonical), read by stages 2, 4 and 5.
+  std::vector<float> initial;
   for (const Prepared& p : chunk) {
-    const GenerateRequest& q = requests[p.index];
-    betas.insert(betas.end(), q.betas.begin(), q.betas.end());
     initial.insert(initial.end(), p.object_rotation.begin(), p.object_rotation.end());
     initial.insert(initial.end(), p.object_translation.begin(), p.object_translation.end());
   }
   const Tensor initial_t = upload(backend, initial);
-  // A chunk is all fresh requests or all given keyframes (generate() groups them).
   Tensor sampler_out, goal_out;
   if (chunk.front().keyframes != nullptr) {
-    std::vector<float> sampled, goals(2ull * n * goal.output_size());
-    for (uint32_t r = 0; r < n; ++r) {
-      const MotionKeyframes& k = *chunk[r].keyframes;
-      sampled.insert(sampled.end(), k.sampler_output.begin(), k.sampler_output.end());
-      for (uint32_t block = 0; block < 2; ++block) {
-        std::copy_n(k.goal_output.begin() + std::ptrdiff_t{block} * goal.output_size(), goal.output_size(),
-                    goals.begin() + static_cast<std::ptrdiff_t>((uint64_t{block} * n + r) * goal.output_size()));
-      }
-    }
-    sampler_out = upload(backend, sampled);
-    goal_out = upload(backend, goals);
+    std::tie(sampler_out, goal_out) = upload_given_keyframes(chunk);
   } else {
-    sampler_out = record_object_sampler(chunk, requests);
-    end_stage(profile ? &profile->stage_seconds[0] : nullptr);
-    goal_out = record_goal_net(chunk, requests, sampler_out, initial_t);
-    end_stage(profile ? &profile->stage_seconds[1] : nullptr);
+    sampler_out = record_stage1_object_sampler(chunk, requests);
+    end_stage(1);
+    goal_out = record_stage2_goal_net(chunk, requests, sampler_out, initial_t);
+    end_stage(2);
   }
+  RowLayout layout = lay_out_rows(chunk, requests, options);
+  const Stage3Motion motion = record_stage3_motion(chunk, requests, goal_out, layout);
+  end_stage(3);
+  const Stage4Posed posed = record_stage4_body_and_object(motion, layout, n, initial_t, options.refine);
+  end_stage(4);
+  Pending pending{chunk, std::move(layout.request_pieces), std::move(layout.taus), motion.contact_count,
+                  motion.rotations, motion.translations, posed.body.joints, posed.object_rotations,
+                  posed.object_translations, sampler_out, goal_out, motion.contacts};
+  if (options.refine) {
+    record_stage5_refinement(pending, motion.shapes, posed.body, initial_t, requests, layout.times,
+                             layout.refine_pieces, layout.manipulation_pieces, options.refine_settings);
+    end_stage(5);
+  }
+  return pending;
+}
 
-  // Stage 3: keyframes in their segment frames, synthesis, evaluation, back to canonical.
+// Stages 1 and 2 skipped: the given keyframes uploaded as those stages would have written them,
+// the sampler's row per request and the goal net's touch rows then task rows.
+std::pair<Tensor, Tensor> Generator::Impl::upload_given_keyframes(std::span<const Prepared> chunk) const {
+  const auto n = static_cast<uint32_t>(chunk.size());
+  std::vector<float> sampled, goals(2ull * n * goal.output_size());
+  for (uint32_t r = 0; r < n; ++r) {
+    const MotionKeyframes& k = *chunk[r].keyframes;
+    sampled.insert(sampled.end(), k.sampler_output.begin(), k.sampler_output.end());
+    for (uint32_t block = 0; block < 2; ++block) {
+      std::copy_n(k.goal_output.begin() + std::ptrdiff_t{block} * goal.output_size(), goal.output_size(),
+                  goals.begin() + static_cast<std::ptrdiff_t>((uint64_t{block} * n + r) * goal.output_size()));
+    }
+  }
+  Tensor sampler_out = upload(backend, sampled);
+  Tensor goal_out = upload(backend, goals);
+  return {sampler_out, goal_out};
+}
+
+// Stage 3, the inbetweener: reads stage 2's rows (`goal_out`), each request's betas and start,
+// and the rows' τ; writes the body's shapes and, per row, the motion in the canonical frame
+// (rotations, translations, contact logits). Keyframes in their segment frames, synthesis,
+// evaluation, back to canonical.
+Stage3Motion Generator::Impl::record_stage3_motion(std::span<const Prepared> chunk,
+                                                   std::span<const GenerateRequest> requests, const Tensor& goal_out,
+                                                   const RowLayout& layout) const {
+  const ModelManifest& m = manifest;
+  const auto n = static_cast<uint32_t>(chunk.size());
+  const uint32_t joints = m.joints;
+  std::vector<float> betas;
+  for (const Prepared& p : chunk) {
+    const GenerateRequest& q = requests[p.index];
+    betas.insert(betas.end(), q.betas.begin(), q.betas.end());
+  }
   const Tensor betas_t = upload(backend, betas);
   const BodyShapes shapes = rig.shape(betas_t, n, false);
   std::vector<float> start;
@@ -333,79 +451,45 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
   backend.segment_keyframes({n, joints, goal.output_size()},
                             {&goal_out, &start_t, &shapes.rest_joints, &x_h, &key_rotations, &key_translations, &frames});
   const Motion motion = inbetweener.synthesize_on_device(x_h, key_rotations, key_translations, 2 * n);
-  std::vector<FramePiece> segment_pieces, request_pieces, manipulation_pieces;
-  std::vector<float> taus, times;
-  for (uint32_t r = 0; r < n; ++r) {
-    const auto first = static_cast<uint32_t>(taus.size());
-    const auto na = static_cast<uint32_t>(chunk[r].tau_approach.size());
-    const auto nm = static_cast<uint32_t>(chunk[r].tau_manipulation.size());
-    taus.insert(taus.end(), chunk[r].tau_approach.begin(), chunk[r].tau_approach.end());
-    taus.insert(taus.end(), chunk[r].tau_manipulation.begin(), chunk[r].tau_manipulation.end());
-    if (options.refine) {
-      const GenerateRequest& q = requests[chunk[r].index];
-      for (float t : chunk[r].tau_approach) times.push_back(frame_time(q, false, t));
-      for (float t : chunk[r].tau_manipulation) times.push_back(frame_time(q, true, t));
-    }
-    segment_pieces.push_back({r, first, na});
-    segment_pieces.push_back({n + r, first + na, nm});
-    request_pieces.push_back({r, first, na + nm});
-    manipulation_pieces.push_back({r, first + na, nm});
-  }
-  // Stage 5 plans on a fixed τ grid per segment, rows after the frames that are not output:
-  // its corrections are then the same at the same τ whatever frames are asked for.
-  std::vector<FramePiece> posed_pieces = request_pieces;
-  std::vector<RefinePiece> refine_pieces;
-  if (options.refine) {
-    const uint32_t grid = plan_grid_rows(options);
-    const std::vector<float> grid_tau = tau_uniform(grid);
-    for (uint32_t r = 0; r < n; ++r) {
-      const GenerateRequest& q = requests[chunk[r].index];
-      const auto first = static_cast<uint32_t>(taus.size());
-      for (int segment = 0; segment < 2; ++segment) {
-        taus.insert(taus.end(), grid_tau.begin(), grid_tau.end());
-        for (float t : grid_tau) times.push_back(frame_time(q, segment == 1, t));
-        segment_pieces.push_back({segment == 0 ? r : n + r, first + segment * grid, grid});
-      }
-      posed_pieces.push_back({r, first, 2 * grid});
-      const auto nm = static_cast<uint32_t>(chunk[r].tau_manipulation.size());
-      refine_pieces.push_back({r, request_pieces[r].first_row, request_pieces[r].rows - nm, nm, first, grid});
-    }
-  }
-  const auto rows = static_cast<uint32_t>(taus.size());
+  const auto rows = static_cast<uint32_t>(layout.taus.size());
   const uint32_t contact_count = m.contact_head ? m.contact_markers : 0;
-  const Tensor tau = upload(backend, taus);
+  const Tensor tau = upload(backend, layout.taus);
   Tensor rotations = backend.create_tensor(uint64_t{rows} * joints * 9);
   Tensor translations = backend.create_tensor(uint64_t{rows} * 3);
   Tensor contacts = contact_count > 0 ? backend.create_tensor(uint64_t{rows} * contact_count) : Tensor();
-  motion.record(segment_pieces, tau, rows, rotations, translations, contact_count > 0 ? &contacts : nullptr);
-  backend.segment_to_canonical({segment_pieces, rows, n, joints}, {&frames, &shapes.rest_joints, &rotations, &translations});
-  end_stage(profile ? &profile->stage_seconds[2] : nullptr);
-
-  // Stage 4: markers, then the object in the hand through the manipulation.
-  const BodyFrames posed = rig.pose(shapes, posed_pieces, rows, rotations, translations, {true, false});
-  Tensor object_rotations = backend.create_tensor(uint64_t{rows} * 9);
-  Tensor object_translations = backend.create_tensor(uint64_t{rows} * 3);
-  Pending pending{chunk,        std::move(request_pieces), std::move(taus), contact_count, rotations, translations,
-                  posed.joints, object_rotations,          object_translations, sampler_out, goal_out, contacts};
-  if (!options.refine) {
-    backend.object_motion({manipulation_pieces, rows, n, rig.marker_count()},
-                          {&posed.markers, &initial_t, &object_rotations, &object_translations});
-    end_stage(profile ? &profile->stage_seconds[3] : nullptr);
-    return pending;
-  }
-  end_stage(profile ? &profile->stage_seconds[3] : nullptr);
-  // Stage 5: the pose refined in place, then the body posed again and the object attached to it.
-  record_refinement(pending, shapes, posed, initial_t, requests, times, refine_pieces, manipulation_pieces,
-                    options.refine_settings);
-  end_stage(profile ? &profile->stage_seconds[4] : nullptr);
-  return pending;
+  motion.record(layout.segment_pieces, tau, rows, rotations, translations, contact_count > 0 ? &contacts : nullptr);
+  backend.segment_to_canonical({layout.segment_pieces, rows, n, joints},
+                               {&frames, &shapes.rest_joints, &rotations, &translations});
+  return {shapes, contact_count, rotations, translations, contacts,
+          {betas_t, start_t, x_h, key_rotations, key_translations, frames, tau}, motion};
 }
 
-void Generator::Impl::record_refinement(Pending& pending, const BodyShapes& shapes, const BodyFrames& posed,
-                                        const Tensor& initial, std::span<const GenerateRequest> requests,
-                                        std::span<const float> times, std::span<const RefinePiece> pieces,
-                                        std::span<const FramePiece> manipulation_pieces,
-                                        const RefineSettings& settings) const {
+// Stage 4, the body and the object: reads stage 3's motion and shapes and the objects' initial
+// poses; writes the body posed at every row (joints, skinning transforms, markers) and, without
+// stage 5, the object carried by the hand through the manipulation.
+Stage4Posed Generator::Impl::record_stage4_body_and_object(const Stage3Motion& motion, const RowLayout& layout,
+                                                           uint32_t n, const Tensor& initial, bool refine) const {
+  const auto rows = static_cast<uint32_t>(layout.taus.size());
+  const BodyFrames posed =
+      rig.pose(motion.shapes, layout.posed_pieces, rows, motion.rotations, motion.translations, {true, false});
+  Tensor object_rotations = backend.create_tensor(uint64_t{rows} * 9);
+  Tensor object_translations = backend.create_tensor(uint64_t{rows} * 3);
+  if (!refine) {
+    backend.object_motion({layout.manipulation_pieces, rows, n, rig.marker_count()},
+                          {&posed.markers, &initial, &object_rotations, &object_translations});
+  }
+  return {posed, object_rotations, object_translations};
+}
+
+// Stage 5, the refinement: reads stage 4's posed body, stage 3's motion and contact logits, stage
+// 1's rows, the objects' initial poses and points, and the rows' times; writes into the pending
+// the pose refined in place (rotations, translations), the joints of the body posed again, the
+// object rigid in the hand (object rotations, translations) and its refine fields.
+void Generator::Impl::record_stage5_refinement(Pending& pending, const BodyShapes& shapes, const BodyFrames& posed,
+                                               const Tensor& initial, std::span<const GenerateRequest> requests,
+                                               std::span<const float> times, std::span<const RefinePiece> pieces,
+                                               std::span<const FramePiece> manipulation_pieces,
+                                               const RefineSettings& settings) const {
   const std::span<const Prepared> chunk = pending.chunk;
   const auto n = static_cast<uint32_t>(chunk.size());
   const auto rows = static_cast<uint32_t>(pending.taus.size());
