@@ -44,6 +44,7 @@ struct Prepared {
   std::vector<std::string> warnings;  // the request runs; these go into its GeneratedMotion
 };
 
+// A · B, row-major; runtime/math has no 3x3 product of its own.
 Matrix3 multiply(const Matrix3& a, const Matrix3& b) {
   Matrix3 c{};
   for (int i = 0; i < 3; ++i)
@@ -281,9 +282,7 @@ void Generator::Impl::place_in_canonical_frame(const GenerateRequest& q, std::sp
                              p.pelvis[2] + q.start_translation[2]};
   p.frame = CanonicalFrame::of_start(root, start_pelvis);
   // Canonical start: the root turned by Y, t_c = Y (J_0 + t - o) - J_0.
-  Matrix3 root_w;
-  std::copy(root.begin(), root.end(), root_w.begin());
-  const Matrix3 root_c = p.frame.rotate(root_w, false);
+  const Matrix3 root_c = p.frame.rotate(root, false);
   p.start.assign(start_pose.begin(), start_pose.end());
   std::copy_n(root_c.begin(), 6, p.start.begin());
   const Vec3 pelvis_rel = {start_pelvis[0] - p.frame.origin[0], start_pelvis[1], start_pelvis[2] - p.frame.origin[2]};
@@ -610,9 +609,7 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
       g.keyframes.goal_output.insert(g.keyframes.goal_output.end(), row, row + goal.output_size());
     }
     const Matrix3 off = runtime::rotation_from_6d(s + 3);
-    Matrix3 off_m;
-    std::copy(off.begin(), off.end(), off_m.begin());
-    const Matrix3 target_rotation = multiply(off_m, p.object_rotation);  // stage 1's, canonical
+    const Matrix3 target_rotation = multiply(off, p.object_rotation);  // stage 1's, canonical
     if (refined) {
       const uint64_t first = request_pieces[r].first_row, last = first + request_pieces[r].rows - 1;
       float initial[12], final_pose[12], target[12];
