@@ -16,6 +16,7 @@
 #include "cli/commands.hpp"
 #include "cli/generate_request.hpp"
 #include "cli/option_reader.hpp"
+#include "cli/out_folder_lock.hpp"
 #include "cli/run_manifest.hpp"
 #include "runtime/export/refinement_json.hpp"
 #include "toho/motion_export.hpp"
@@ -125,6 +126,7 @@ Flags parse_flags(const std::vector<std::string>& args) {
       if (v.size() > 3) {
         if (v.size() != 6) throw UsageError(flag + " takes 3 or 6 numbers");
         f.defaults.object_axis_angle = {v[3], v[4], v[5]};
+        check_rotation_angle(f.defaults.object_axis_angle, flag);
       }
     } else if (r.is("--support")) {
       const std::string mode = r.value();
@@ -156,7 +158,9 @@ Flags parse_flags(const std::vector<std::string>& args) {
       f.refine = r.on_off();
     } else if (r.is("--temperature")) {
       const auto v = parse_floats(r.value(), flag, 1, 1);
-      if (v[0] < 0) throw UsageError(flag + " must be >= 0");
+      if (!(v[0] >= 0 && v[0] <= kMaxTemperature)) {
+        throw UsageError(flag + " must be in [0, " + std::to_string(static_cast<int>(kMaxTemperature)) + "]");
+      }
       f.temperature = v[0];
     } else if (r.is("--variations")) {
       f.defaults.variations = static_cast<uint32_t>(parse_count(r.value(), flag, 10000));
@@ -253,6 +257,8 @@ int generate_command(const std::vector<std::string>& args) {
   if (f.npz) formats.push_back("npz");
   if (f.json) formats.push_back("json");
   std::filesystem::create_directories(f.out);
+  const OutFolderLock lock(f.out, f.shard, f.shards);
+  const bool manifest_existed = std::filesystem::exists(std::filesystem::path(f.out) / "manifest.jsonl");
   const RunManifest manifest(f.out);
   const std::set<std::string> done = f.resume ? manifest.completed() : std::set<std::string>();
   std::vector<CliRequest> requests;
@@ -304,7 +310,8 @@ int generate_command(const std::vector<std::string>& args) {
   options.on_motion = [&](size_t i, GeneratedMotion&& g) {
     const auto request_start = std::chrono::steady_clock::now();
     const CliRequest& r = requests[i];
-    nlohmann::json entry = {{"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"frames", g.frames}};
+    nlohmann::json entry = {{"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"where", r.where},
+                            {"frames", g.frames}};
     if (g.refinement) entry["refinement"] = exports::refinement_json(*g.refinement);
     for (const auto& w : g.warnings) {
       entry["warnings"].push_back(w);
@@ -334,7 +341,7 @@ int generate_command(const std::vector<std::string>& args) {
       entry.erase("sha256");
       entry["error"] = e.what();
       ++failed;
-      if (!f.json_summary) std::cerr << "toho generate: error: " << e.what() << "\n";
+      if (!f.json_summary) std::cerr << "toho generate: error: " << r.where << ": " << e.what() << "\n";
     }
     entry["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - request_start).count();
     write_seconds += entry["seconds"].get<double>();
@@ -352,6 +359,9 @@ int generate_command(const std::vector<std::string>& args) {
   GenerateStats stats;
   generator.generate(batch, options, &stats);
   if (progress) std::fprintf(stderr, "\n");
+  // A run that wrote nothing leaves nothing: its manifest held only its failures, which were
+  // printed (and are in the --json summary).
+  if (written == 0 && !manifest_existed) std::filesystem::remove(manifest.path());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary["seconds"] = seconds;
   summary["write_seconds"] = write_seconds;

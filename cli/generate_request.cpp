@@ -126,6 +126,15 @@ std::vector<float> parse_floats(const std::string& text, const std::string& flag
   return values;
 }
 
+void check_rotation_angle(const std::array<float, 3>& axis_angle, const std::string& where) {
+  const double angle = std::sqrt(double{axis_angle[0]} * axis_angle[0] + double{axis_angle[1]} * axis_angle[1] +
+                                 double{axis_angle[2]} * axis_angle[2]);
+  if (!(angle <= kMaxRotationAngle)) {
+    throw UsageError(where + ": an angle of " + runtime::shortest_text(angle) + " rad is over the " +
+                     std::to_string(static_cast<int>(kMaxRotationAngle)) + " rad limit");
+  }
+}
+
 bool is_object_scale(double scale) {
   const auto as_float = static_cast<float>(scale);
   return as_float > 0 && std::isfinite(as_float);
@@ -343,6 +352,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           read_array(value, at, s.object_translation);
         } else if (key == "object_rotation") {
           read_array(value, at, s.object_axis_angle);
+          check_rotation_angle(s.object_axis_angle, at);
         } else if (key == "betas") {
           s.betas = {};
           read_array(value, at, s.betas, 0);
@@ -417,6 +427,7 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     const auto& [s, where] = specs[i];
     if (!(s.fps > 0) || s.fps > 10000) throw UsageError(where + ": fps must be in (0, 10000]");
     CliRequest base;
+    base.where = where;
     GenerateRequest& q = base.request;
     q.task = s.task.empty() ? manifest.tasks.at(0) : s.task;
     try {

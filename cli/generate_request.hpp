@@ -24,6 +24,7 @@ struct CliRequest {
   std::string name;        // output file stem
   double fps = 30.0;       // the npz's mocap_frame_rate
   std::string understood;  // the request as understood, as JSON
+  std::string where;       // the input it came from: "FILE:LINE" or "the command line"
   std::optional<SupportBox> support;  // the exported scene's box under the object (--support auto)
 };
 
@@ -88,6 +89,10 @@ std::shared_ptr<const ObjectShape> load_object_source(const std::string& source,
 
 // --object-scale and "object_scale": positive and finite once stored as a float.
 bool is_object_scale(double scale);
+// --object-pose's and "object_rotation"'s axis-angle: throws UsageError (`where` first) past
+// kMaxRotationAngle radians, where float32 has no digits left for the angle's fraction of a turn.
+inline constexpr float kMaxRotationAngle = 1000.0f;
+void check_rotation_angle(const std::array<float, 3>& axis_angle, const std::string& where);
 // "x,y,z" and friends; throws UsageError naming the flag.
 std::vector<float> parse_floats(const std::string& text, const std::string& flag, size_t min_count, size_t max_count);
 // A start pose: a preset (stand, rest), or a file: .npz (AMASS: poses (N,165) axis-angle and

@@ -65,6 +65,16 @@ struct GenerateRequest {
 
 struct GeneratedMotion;
 
+// The limits of a request's values. Past them the motion is not finite, or not meaningful in
+// float32: a request outside them fails alone, before any stage runs, with the field named
+// (GeneratedMotion::error); the others run. docs/RELIABILITY.md.
+inline constexpr float kMaxBetaMagnitude = 10.0f;        // |β_k|: SMPL-X shapes lie within a few units
+inline constexpr float kMaxPositionMeters = 1000.0f;     // each coordinate of start_translation, object_translation
+inline constexpr float kMaxObjectReachMeters = 100.0f;   // an object's farthest point from its origin
+inline constexpr double kMaxSegmentSeconds = 86400.0;    // a segment's duration_seconds
+inline constexpr float kMaxTemperature = 100.0f;         // GenerateOptions::temperature, in [0, this]
+inline constexpr float kRotationTolerance = 1e-3f;       // object_rotation: |R·Rᵀ - I| and |det R - 1|
+
 // The frames of one chunk when GenerateOptions::on_motion streams: about 10 KB each are in
 // flight (device and host), so this bounds a streaming run's memory whatever its requests.
 inline constexpr uint64_t kStreamChunkFrames = 16384;

@@ -662,6 +662,11 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
                                                  const GenerateOptions& options, GenerateStats* stats) const {
   const auto start_time = std::chrono::steady_clock::now();
   if (stats != nullptr) *stats = {};
+  // Scales every latent of every request: out of range, nothing runs.
+  if (!(options.temperature >= 0 && options.temperature <= kMaxTemperature)) {
+    throw Error("generate: temperature " + std::to_string(options.temperature) + " is outside [0, " +
+                std::to_string(static_cast<int>(kMaxTemperature)) + "]");
+  }
   std::vector<GeneratedMotion> out(requests.size());
   std::vector<Prepared> ready;
   uint64_t most_frames = 1;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <utility>
 
 #include "toho/error.hpp"
 #include "toho/tau_schedule.hpp"
@@ -11,6 +13,37 @@ namespace {
 
 std::string field_error(size_t index, const std::string& what) {
   return "request " + std::to_string(index) + ": " + what;
+}
+
+std::string number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+
+// How far R is from a rotation: the largest entry of R·Rᵀ - I, or |det R - 1|.
+float rotation_error(const Matrix3& r) {
+  float worst = 0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const float dot = r[3 * i] * r[3 * j] + r[3 * i + 1] * r[3 * j + 1] + r[3 * i + 2] * r[3 * j + 2];
+      worst = std::max(worst, std::fabs(dot - (i == j ? 1.0f : 0.0f)));
+    }
+  }
+  const float det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
+                    r[2] * (r[3] * r[7] - r[4] * r[6]);
+  return std::max(worst, std::fabs(det - 1.0f));
+}
+
+// Empty when the segment's τ never goes back (its frames are output, and exported, in time order).
+std::string check_increasing(const std::vector<float>& tau, const char* what) {
+  for (size_t i = 1; i < tau.size(); ++i) {
+    if (tau[i] < tau[i - 1]) {
+      return std::string(what) + " goes back at value " + std::to_string(i) + " (" + number(tau[i]) + " after " +
+             number(tau[i - 1]) + "); a segment's frames are output in time order";
+    }
+  }
+  return {};
 }
 
 }  // namespace
@@ -44,6 +77,15 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
   }
   for (size_t k = 0; k < q.betas.size(); ++k) {
     if (!std::isfinite(q.betas[k])) return field_error(index, "betas[" + std::to_string(k) + "] is not finite");
+    if (std::fabs(q.betas[k]) > kMaxBetaMagnitude) {
+      return field_error(index, "betas[" + std::to_string(k) + "] = " + number(q.betas[k]) + " is outside [-" +
+                                    number(kMaxBetaMagnitude) + ", " + number(kMaxBetaMagnitude) + "]");
+    }
+  }
+  if (!q.keyframes && !(q.object->radius <= kMaxObjectReachMeters)) {
+    return field_error(index, "object '" + q.object->name + "' reaches " + number(q.object->radius) +
+                                  " m from its origin, over the " + number(kMaxObjectReachMeters) +
+                                  " m limit (is its scale right?)");
   }
   const uint32_t pose = model.pose_size();
   std::vector<float> start_pose = q.start_pose;
@@ -62,8 +104,20 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
     if (!std::isfinite(q.start_translation[k])) return field_error(index, "start_translation is not finite");
     if (!std::isfinite(q.object_translation[k])) return field_error(index, "object_translation is not finite");
   }
+  for (const auto& [field, position] : {std::pair{"start_translation", &q.start_translation},
+                                        std::pair{"object_translation", &q.object_translation}}) {
+    for (int k = 0; k < 3; ++k) {
+      if (std::fabs((*position)[k]) > kMaxPositionMeters) {
+        return field_error(index, std::string(field) + "[" + std::to_string(k) + "] = " + number((*position)[k]) +
+                                      " m is over " + number(kMaxPositionMeters) + " m from the origin");
+      }
+    }
+  }
   for (float v : q.object_rotation) {
     if (!std::isfinite(v)) return field_error(index, "object_rotation is not finite");
+  }
+  if (const float error = rotation_error(q.object_rotation); error > kRotationTolerance) {
+    return field_error(index, "object_rotation is not a rotation (off by " + number(error) + "; R·Rᵀ must be I, det R 1)");
   }
   try {
     checked.tau_approach = q.approach.tau.empty() ? tau_uniform(64) : q.approach.tau;
@@ -73,10 +127,15 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
   } catch (const Error& e) {
     return field_error(index, e.what());
   }
+  for (const auto& [tau, what] : {std::pair{&checked.tau_approach, "approach tau"},
+                                  std::pair{&checked.tau_manipulation, "manipulation tau"}}) {
+    if (std::string error = check_increasing(*tau, what); !error.empty()) return field_error(index, error);
+  }
   for (const SegmentTiming* t : {&q.approach, &q.manipulation}) {
-    if (!(t->duration_seconds > 0) || !std::isfinite(t->duration_seconds)) {
+    if (!(t->duration_seconds > 0) || !(t->duration_seconds <= kMaxSegmentSeconds)) {
       return field_error(index, std::string(t == &q.approach ? "approach" : "manipulation") +
-                                    " duration_seconds must be finite and > 0");
+                                    " duration_seconds must be in (0, " + number(kMaxSegmentSeconds) + "], not " +
+                                    number(t->duration_seconds));
     }
   }
   return {};
