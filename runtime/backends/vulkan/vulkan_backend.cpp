@@ -194,8 +194,15 @@ void VulkanBackend::fmm_synthesize(const FmmParams& p, const FmmOperands& o) {
   const engine::BufferBinding bindings[] = {{slice_of(o.connector), false}, {slice_of(o.w_shared), false},
                                             {slice_of(o.b_shared), false},  {slice_of(o.weight), true},
                                             {slice_of(o.bias), true}};
-  FmmPushConstants push{p.out_features, p.in_features, p.w_row_stride, p.rank, p.connector_stride,
-                        p.a_offset,     p.b_offset,    p.db_offset,    0};
+  const FmmPushConstants push{.out_features = p.out_features,
+                              .in_features = p.in_features,
+                              .w_row_stride = p.w_row_stride,
+                              .rank = p.rank,
+                              .connector_stride = p.connector_stride,
+                              .a_offset = p.a_offset,
+                              .b_offset = p.b_offset,
+                              .db_offset = p.db_offset,
+                              .sequence_base = 0};
   dispatch_items(pipeline, bindings, push, &FmmPushConstants::sequence_base, p.sequences, 1,
                  {ceil_div(uint64_t{p.out_features} * p.w_row_stride, kFmmWorkgroup), 0, 1});
   keep_alive({o.connector, o.w_shared, o.b_shared, o.weight, o.bias});
@@ -215,8 +222,13 @@ void VulkanBackend::inr_layer(const InrLayerParams& p, const InrLayerOperands& o
                                             {slice_of(o.weight), false},
                                             {slice_of(o.bias), false},
                                             {slice_of(o.y), true}};
-  InrLayerPushConstants push{p.out_features, p.x_features,  1 + 2 * p.time_frequencies, p.x_row_stride,
-                             p.w_row_stride, p.y_row_stride, 0};
+  const InrLayerPushConstants push{.out_features = p.out_features,
+                                   .x_features = p.x_features,
+                                   .time_features = 1 + 2 * p.time_frequencies,
+                                   .x_row_stride = p.x_row_stride,
+                                   .w_row_stride = p.w_row_stride,
+                                   .y_row_stride = p.y_row_stride,
+                                   .piece_base = 0};
   const uint32_t groups_x = ceil_div(largest, tiling.tile_m) *
                             ceil_div(p.out_features, uint64_t{tiling.workgroup} * tiling.tile_n);
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
@@ -238,7 +250,11 @@ void VulkanBackend::inr_output(const InrOutputParams& p, const InrOutputOperands
                                             {rotations, true},
                                             {slice_of(o.translations), true},
                                             {p.contact_count > 0 ? slice_of(o.contacts) : rotations, true}};
-  InrOutputPushConstants push{p.joints, p.y_row_stride, p.contact_count, 0, p.blend_tau};
+  const InrOutputPushConstants push{.joints = p.joints,
+                                    .y_row_stride = p.y_row_stride,
+                                    .contact_count = p.contact_count,
+                                    .piece_base = 0,
+                                    .blend_tau = p.blend_tau};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
   dispatch_items(pipeline, bindings, push, &InrOutputPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kOutputWorkgroup), 0, 1});
@@ -251,7 +267,7 @@ void VulkanBackend::rot6d_to_matrix(const Rot6dParams& p, const Rot6dOperands& o
   const engine::BufferBinding bindings[] = {{slice_of(o.rot6d), false}, {slice_of(o.matrices), true}};
   const uint64_t per_dispatch = uint64_t{device_.caps().max_workgroup_count[0]} * kBodyWorkgroup;
   for (uint64_t first = 0; first < p.count; first += per_dispatch) {
-    const Rot6dPushConstants push{p.count, static_cast<uint32_t>(first)};
+    const Rot6dPushConstants push{.count = p.count, .base = static_cast<uint32_t>(first)};
     stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(std::min(per_dispatch, p.count - first), kBodyWorkgroup), 1, 1});
   }
   keep_alive({o.rot6d, o.matrices});
@@ -273,7 +289,7 @@ void VulkanBackend::forward_kinematics(const ForwardKinematicsParams& p, const F
                                             {joints, true},
                                             {slice_of(o.transforms), true},
                                             {p.pose_features ? slice_of(o.pose_features) : joints, true}};
-  ForwardKinematicsPushConstants push{0, p.pose_features ? 1u : 0u};
+  const ForwardKinematicsPushConstants push{.piece_base = 0, .write_pose_features = p.pose_features ? 1u : 0u};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
   dispatch_items(pipeline, bindings, push, &ForwardKinematicsPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kBodyWorkgroup), 0, 1});
@@ -302,7 +318,10 @@ void VulkanBackend::skin(const SkinParams& p, const SkinOperands& o) {
                                             {slice_of(o.transforms), false},
                                             {slice_of(&pieces), false},
                                             {slice_of(o.posed), true}};
-  SkinPushConstants push{p.vertices, p.influences, p.pose_offsets ? 1u : 0u, 0};
+  const SkinPushConstants push{.vertices = p.vertices,
+                               .influences = p.influences,
+                               .has_pose_offsets = p.pose_offsets ? 1u : 0u,
+                               .piece_base = 0};
   const auto piece_count = static_cast<uint32_t>(cut.size());
   dispatch_items(pipeline, bindings, push, &SkinPushConstants::piece_base, piece_count, 2,
                  {ceil_div(p.vertices, kBodyWorkgroup), largest, 0});
@@ -316,7 +335,11 @@ void VulkanBackend::bps_encode(const BpsParams& p, const BpsOperands& o) {
                                             {slice_of(o.rotations), false},
                                             {slice_of(o.basis), false},
                                             {slice_of(o.out), true}};
-  BpsPushConstants push{p.points, p.basis_points, p.out_row_stride, p.out_column, 0};
+  const BpsPushConstants push{.points = p.points,
+                              .basis_points = p.basis_points,
+                              .out_row_stride = p.out_row_stride,
+                              .out_column = p.out_column,
+                              .request_base = 0};
   dispatch_items(pipeline, bindings, push, &BpsPushConstants::request_base, p.requests, 1,
                  {ceil_div(p.basis_points, kObjectWorkgroup), 0, 1});
   keep_alive({o.points, o.rotations, o.basis, o.out});
@@ -331,7 +354,7 @@ void VulkanBackend::object_motion(const ObjectMotionParams& p, const ObjectMotio
                                             {slice_of(&pieces), false},
                                             {slice_of(o.rotations), true},
                                             {slice_of(o.translations), true}};
-  ObjectMotionPushConstants push{p.marker_stride, 0};
+  const ObjectMotionPushConstants push{.marker_stride = p.marker_stride, .piece_base = 0};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
   dispatch_items(pipeline, bindings, push, &ObjectMotionPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kObjectWorkgroup), 0, 1});
@@ -346,7 +369,10 @@ void VulkanBackend::object_placement(const ObjectPlacementParams& p, const Objec
                                             {slice_of(o.initial), false},
                                             {slice_of(o.goal_input), true},
                                             {slice_of(o.bps_rotations), true}};
-  const ObjectPlacementPushConstants push{p.requests, p.sampler_row_stride, p.goal_row_stride, p.goal_t_column};
+  const ObjectPlacementPushConstants push{.requests = p.requests,
+                                          .sampler_row_stride = p.sampler_row_stride,
+                                          .goal_row_stride = p.goal_row_stride,
+                                          .goal_t_column = p.goal_t_column};
   stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(p.requests, kRequestWorkgroup), 1, 1});
   keep_alive({o.sampler_out, o.initial, o.goal_input, o.bps_rotations});
 }
@@ -359,7 +385,8 @@ void VulkanBackend::segment_keyframes(const SegmentKeyframesParams& p, const Seg
                                             {slice_of(o.rest_joints), false},      {slice_of(o.x_h), true},
                                             {slice_of(o.key_rotations), true},     {slice_of(o.key_translations), true},
                                             {slice_of(o.frames), true}};
-  const SegmentKeyframesPushConstants push{p.requests, p.joints, p.goal_row_stride};
+  const SegmentKeyframesPushConstants push{
+      .requests = p.requests, .joints = p.joints, .goal_row_stride = p.goal_row_stride};
   stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(2ull * p.requests, kRequestWorkgroup), 1, 1});
   keep_alive({o.goal_out, o.start, o.rest_joints, o.x_h, o.key_rotations, o.key_translations, o.frames});
 }
@@ -374,7 +401,7 @@ void VulkanBackend::segment_to_canonical(const SegmentToCanonicalParams& p, cons
                                             {slice_of(&pieces), false},
                                             {slice_of(o.rotations), true},
                                             {slice_of(o.translations), true}};
-  SegmentToCanonicalPushConstants push{p.requests, p.joints, 0};
+  const SegmentToCanonicalPushConstants push{.requests = p.requests, .joints = p.joints, .piece_base = 0};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
   dispatch_items(pipeline, bindings, push, &SegmentToCanonicalPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kRequestWorkgroup), 0, 1});
@@ -397,24 +424,24 @@ void VulkanBackend::refine_pose(const RefinePoseParams& p, const RefinePoseOpera
       {slice_of(o.summary), true}};
   const RefineRig& r = p.rig;
   const RefineSettings& s = p.settings;
-  const RefinePosePushConstants push{static_cast<uint32_t>(p.pieces.size()),
-                                     p.marker_stride,
-                                     p.object_points,
-                                     p.sampler_row_stride,
-                                     (s.feet ? 1u : 0u) | (s.hand ? 2u : 0u),
-                                     pack_bytes(r.hip[0], r.knee[0], r.ankle[0], r.hip[1]),
-                                     pack_bytes(r.knee[1], r.ankle[1], r.arm_parent, r.shoulder),
-                                     pack_bytes(r.elbow, r.wrist, r.palm_marker, r.foot_marker_first),
-                                     s.contact_on,
-                                     s.contact_off,
-                                     s.plant_height_on,
-                                     s.plant_height_off,
-                                     s.plant_speed_on,
-                                     s.plant_speed_off,
-                                     s.blend_seconds,
-                                     s.reach_seconds,
-                                     s.max_reach,
-                                     s.max_lean};
+  const RefinePosePushConstants push{.pieces_count = static_cast<uint32_t>(p.pieces.size()),
+                                     .marker_stride = p.marker_stride,
+                                     .object_points_count = p.object_points,
+                                     .sampler_row_stride = p.sampler_row_stride,
+                                     .flags = (s.feet ? 1u : 0u) | (s.hand ? 2u : 0u),
+                                     .legs = pack_bytes(r.hip[0], r.knee[0], r.ankle[0], r.hip[1]),
+                                     .legs_arm = pack_bytes(r.knee[1], r.ankle[1], r.arm_parent, r.shoulder),
+                                     .arm_markers = pack_bytes(r.elbow, r.wrist, r.palm_marker, r.foot_marker_first),
+                                     .contact_on = s.contact_on,
+                                     .contact_off = s.contact_off,
+                                     .plant_height_on = s.plant_height_on,
+                                     .plant_height_off = s.plant_height_off,
+                                     .plant_speed_on = s.plant_speed_on,
+                                     .plant_speed_off = s.plant_speed_off,
+                                     .blend_seconds = s.blend_seconds,
+                                     .reach_seconds = s.reach_seconds,
+                                     .max_reach = s.max_reach,
+                                     .max_lean = s.max_lean};
   stream_.dispatch(pipeline, bindings, bytes_of(push),
                    {ceil_div(static_cast<uint64_t>(p.pieces.size()), kRefineWorkgroup), 1, 1});
   keep_alive({o.joints, o.transforms, o.markers, o.contacts, o.time, o.touch_objects, o.sampler_out, points,
@@ -428,7 +455,7 @@ void VulkanBackend::attach_object(const AttachObjectParams& p, const AttachObjec
   const engine::BufferBinding bindings[] = {{slice_of(o.joints), false},        {slice_of(o.transforms), false},
                                             {slice_of(o.touch_objects), false}, {slice_of(&pieces), false},
                                             {slice_of(o.rotations), true},      {slice_of(o.translations), true}};
-  AttachObjectPushConstants push{p.wrist, 0};
+  const AttachObjectPushConstants push{.wrist = p.wrist, .piece_base = 0};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
   dispatch_items(pipeline, bindings, push, &AttachObjectPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kRefineWorkgroup), 0, 1});

@@ -48,21 +48,21 @@ LinearPlan plan_linear(const DeviceCaps& caps, LinearVariant requested, const Li
   plan.variant = resolve_linear_variant(caps, requested);
   plan.items = p.batch;
   plan.items_per_dispatch = std::min(p.batch, caps.max_workgroup_count[1]);
-  plan.push = {p.rows,
-               p.out_features,
-               p.in_features,
-               0,
-               narrow(l.x_row_stride),
-               narrow(l.w_row_stride),
-               narrow(l.y_row_stride),
-               narrow(l.x_item_stride),
-               narrow(l.w_item_stride),
-               narrow(l.bias_item_stride),
-               narrow(l.y_item_stride),
-               p.residual_scale,
+  plan.push = {.rows = p.rows,
+               .out_features = p.out_features,
+               .in_features = p.in_features,
+               .item_base = 0,
+               .x_row_stride = narrow(l.x_row_stride),
+               .w_row_stride = narrow(l.w_row_stride),
+               .y_row_stride = narrow(l.y_row_stride),
+               .x_item_stride = narrow(l.x_item_stride),
+               .w_item_stride = narrow(l.w_item_stride),
+               .bias_item_stride = narrow(l.bias_item_stride),
+               .y_item_stride = narrow(l.y_item_stride),
+               .residual_scale = p.residual_scale,
                // kernels/linear/linear_common.glsl: bits 0-7 activation, 8-9 residual mode, 16 bias.
-               static_cast<uint32_t>(p.activation) | static_cast<uint32_t>(p.residual) << 8 |
-                   (p.has_bias ? 1u << 16 : 0u)};
+               .epilogue = static_cast<uint32_t>(p.activation) | static_cast<uint32_t>(p.residual) << 8 |
+                           (p.has_bias ? 1u << 16 : 0u)};
 
   if (plan.variant == LinearVariant::register_tile) {
     const uint32_t tile_m = tiling.register_tile_m ? tiling.register_tile_m : kRegisterTileM;
