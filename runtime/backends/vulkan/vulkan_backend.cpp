@@ -56,10 +56,10 @@ uint32_t ceil_div(uint64_t a, uint64_t b) { return static_cast<uint32_t>((a + b 
 template <typename Push>
 void VulkanBackend::dispatch_items(const engine::ComputePipeline& pipeline,
                                    std::span<const engine::BufferBinding> bindings, Push push, uint32_t Push::*base,
-                                   uint32_t items, int axis, std::array<uint32_t, 3> groups) {
+                                   uint32_t items, int axis, std::array<uint32_t, 3> groups, uint32_t base_per_item) {
   const uint32_t per_dispatch = device_.caps().max_workgroup_count[axis];
   for (uint32_t first = 0; first < items; first += per_dispatch) {
-    push.*base = first;
+    push.*base = first * base_per_item;
     groups[axis] = std::min(per_dispatch, items - first);
     stream_.dispatch(pipeline, bindings, bytes_of(push), groups);
   }
@@ -146,7 +146,7 @@ LinearPlan VulkanBackend::plan(const LinearParams& params) const {
 void VulkanBackend::linear(const LinearParams& params, const LinearOperands& ops) {
   const LinearLayout layout = resolve_linear_layout(params);
   validate_linear_operands(params, layout, ops, this, "vulkan");
-  LinearPlan linear_plan = plan(params);
+  const LinearPlan linear_plan = plan(params);
   const auto& pipeline =
       device_.pipelines().get(*linear_plan.shader, linear_plan.interface, linear_plan.constants);
 
@@ -159,11 +159,8 @@ void VulkanBackend::linear(const LinearParams& params, const LinearOperands& ops
       {params.residual != ResidualMode::none ? slice_of(ops.residual) : x, false},
       {slice_of(ops.y), true},
   };
-  for (uint32_t first = 0; first < linear_plan.items; first += linear_plan.items_per_dispatch) {
-    linear_plan.push.item_base = first;
-    const uint32_t items = std::min(linear_plan.items_per_dispatch, linear_plan.items - first);
-    stream_.dispatch(pipeline, bindings, bytes_of(linear_plan.push), {linear_plan.groups_x, items, 1});
-  }
+  dispatch_items(pipeline, bindings, linear_plan.push, &LinearPushConstants::item_base, linear_plan.items, 1,
+                 {linear_plan.groups_x, 0, 1});
   keep_alive({ops.x, ops.weight, ops.bias, ops.residual, ops.y});
 }
 
@@ -265,11 +262,10 @@ void VulkanBackend::rot6d_to_matrix(const Rot6dParams& p, const Rot6dOperands& o
   validate_rot6d(p, o, this, "vulkan");
   const auto& pipeline = device_.pipelines().get(kernels::rot6d_to_matrix, {2, sizeof(Rot6dPushConstants)}, {});
   const engine::BufferBinding bindings[] = {{slice_of(o.rot6d), false}, {slice_of(o.matrices), true}};
-  const uint64_t per_dispatch = uint64_t{device_.caps().max_workgroup_count[0]} * kBodyWorkgroup;
-  for (uint64_t first = 0; first < p.count; first += per_dispatch) {
-    const Rot6dPushConstants push{.count = p.count, .base = static_cast<uint32_t>(first)};
-    stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(std::min(per_dispatch, p.count - first), kBodyWorkgroup), 1, 1});
-  }
+  // The kernel's base counts rotations: each workgroup of the grid covers kBodyWorkgroup of them.
+  const Rot6dPushConstants push{.count = p.count, .base = 0};
+  dispatch_items(pipeline, bindings, push, &Rot6dPushConstants::base, ceil_div(p.count, kBodyWorkgroup), 0, {0, 1, 1},
+                 kBodyWorkgroup);
   keep_alive({o.rot6d, o.matrices});
 }
 
