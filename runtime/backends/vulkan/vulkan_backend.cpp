@@ -4,6 +4,7 @@
 #include <cstring>
 #include <vector>
 
+#include "runtime/backends/vulkan/vulkan_tensor_storage.hpp"
 #include "runtime/ops/body/body_plan.hpp"
 #include "runtime/ops/body/body_validation.hpp"
 #include "runtime/ops/inr/inr_plan.hpp"
@@ -15,34 +16,12 @@
 #include "runtime/ops/request/request_plan.hpp"
 #include "runtime/ops/request/request_validation.hpp"
 #include "runtime/ops/linear/linear_validation.hpp"
-#include "runtime/core/tensor_storage.hpp"
 #include "toho/error.hpp"
 #include "toho_kernels/shaders.hpp"
 
 namespace toho {
 namespace runtime {
 namespace {
-
-class VulkanTensorStorage final : public TensorStorage {
- public:
-  VulkanTensorStorage(const void* owner, size_t elements, const std::shared_ptr<engine::BufferArena>& arena,
-                      engine::BufferSlice slice)
-      : TensorStorage(owner, elements), arena_(arena), slice_(slice) {}
-  // A tensor that outlives its Context finds the arena gone: its memory went with the device.
-  ~VulkanTensorStorage() override {
-    if (auto arena = arena_.lock()) arena->release(slice_);
-  }
-  const engine::BufferSlice& slice() const { return slice_; }
-
- private:
-  std::weak_ptr<engine::BufferArena> arena_;
-  engine::BufferSlice slice_;
-};
-
-// Operands reach here validated (present, made by this backend): a plain cast.
-const engine::BufferSlice& slice_of(const Tensor* tensor) {
-  return static_cast<const VulkanTensorStorage&>(*tensor->storage()).slice();
-}
 
 template <typename Push>
 std::span<const std::byte> bytes_of(const Push& push) {
