@@ -2,6 +2,7 @@
 toho_layer(toho_backends DEPENDS Vulkan::Vulkan toho_kernels Eigen3::Eigen OpenMP::OpenMP_CXX SOURCES
   cpu/cpu_backend.cpp
   cpu/host_buffer_pool.cpp
+  vulkan/op_buffers.cpp
   vulkan/vulkan_backend.cpp
 )
 # See runtime/ops/CMakeLists.txt: a GCC 12 false positive inside Eigen's AVX-512 GEMM.

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <vector>
 
+#include "runtime/backends/vulkan/op_buffers.hpp"
 #include "runtime/backends/vulkan/vulkan_tensor_storage.hpp"
 #include "runtime/ops/body/body_plan.hpp"
 #include "runtime/ops/body/body_validation.hpp"
@@ -33,15 +34,25 @@ uint32_t ceil_div(uint64_t a, uint64_t b) { return static_cast<uint32_t>((a + b 
 }  // namespace
 
 template <typename Push>
-void VulkanBackend::dispatch_items(const engine::ComputePipeline& pipeline,
-                                   std::span<const engine::BufferBinding> bindings, Push push, uint32_t Push::*base,
-                                   uint32_t items, int axis, std::array<uint32_t, 3> groups, uint32_t base_per_item) {
+void VulkanBackend::dispatch(const OpBuffers& buffers, const engine::ComputePipeline& pipeline, const Push& push,
+                             std::array<uint32_t, 3> groups) {
+  buffers.check(pipeline, sizeof(push));
+  stream_.dispatch(pipeline, buffers.bindings(), bytes_of(push), groups);
+  buffers.keep_alive(stream_);
+}
+
+template <typename Push>
+void VulkanBackend::dispatch_items(const OpBuffers& buffers, const engine::ComputePipeline& pipeline, Push push,
+                                   uint32_t Push::*base, uint32_t items, int axis, std::array<uint32_t, 3> groups,
+                                   uint32_t base_per_item) {
+  buffers.check(pipeline, sizeof(push));
   const uint32_t per_dispatch = device_.caps().max_workgroup_count[axis];
   for (uint32_t first = 0; first < items; first += per_dispatch) {
     push.*base = first * base_per_item;
     groups[axis] = std::min(per_dispatch, items - first);
-    stream_.dispatch(pipeline, bindings, bytes_of(push), groups);
+    stream_.dispatch(pipeline, buffers.bindings(), bytes_of(push), groups);
   }
+  buffers.keep_alive(stream_);
 }
 
 VulkanBackend::VulkanBackend(Context& context, const VulkanBackendOptions& options, const LinearTiling& tiling)
@@ -128,25 +139,16 @@ void VulkanBackend::linear(const LinearParams& params, const LinearOperands& ops
   const LinearPlan linear_plan = plan(params);
   const auto& pipeline =
       device_.pipelines().get(*linear_plan.shader, linear_plan.interface, linear_plan.constants);
-
-  // Unused bindings get x: a valid, read-only buffer the kernel never touches.
-  const auto& x = slice_of(ops.x);
-  const engine::BufferBinding bindings[] = {
-      {x, false},
-      {slice_of(ops.weight), false},
-      {params.has_bias ? slice_of(ops.bias) : x, false},
-      {params.residual != ResidualMode::none ? slice_of(ops.residual) : x, false},
-      {slice_of(ops.y), true},
-  };
-  dispatch_items(pipeline, bindings, linear_plan.push, &LinearPushConstants::item_base, linear_plan.items, 1,
+  // Absent bias and residual bind x: a valid, read-only buffer the kernel never touches there.
+  OpBuffers buffers("linear");
+  buffers.read(ops.x)
+      .stand_in_for_absent()
+      .read(ops.weight)
+      .read_if(params.has_bias, ops.bias)
+      .read_if(params.residual != ResidualMode::none, ops.residual)
+      .write(ops.y);
+  dispatch_items(buffers, pipeline, linear_plan.push, &LinearPushConstants::item_base, linear_plan.items, 1,
                  {linear_plan.groups_x, 0, 1});
-  keep_alive({ops.x, ops.weight, ops.bias, ops.residual, ops.y});
-}
-
-void VulkanBackend::keep_alive(std::initializer_list<const Tensor*> tensors) {
-  for (const Tensor* t : tensors) {
-    if (t != nullptr) stream_.keep_alive(t->shared_storage());
-  }
 }
 
 Tensor VulkanBackend::upload_pieces(std::span<const FramePiece> pieces) {
@@ -166,10 +168,9 @@ Tensor VulkanBackend::upload_words(std::span<const uint32_t> words) {
 
 void VulkanBackend::fmm_synthesize(const FmmParams& p, const FmmOperands& o) {
   validate_fmm(p, o, this, "vulkan");
-  const auto& pipeline = device_.pipelines().get(kernels::fmm_synthesize, {5, sizeof(FmmPushConstants)}, {});
-  const engine::BufferBinding bindings[] = {{slice_of(o.connector), false}, {slice_of(o.w_shared), false},
-                                            {slice_of(o.b_shared), false},  {slice_of(o.weight), true},
-                                            {slice_of(o.bias), true}};
+  OpBuffers buffers("fmm_synthesize");
+  buffers.read(o.connector).read(o.w_shared).read(o.b_shared).write(o.weight).write(o.bias);
+  const auto& pipeline = device_.pipelines().get(kernels::fmm_synthesize, buffers.interface<FmmPushConstants>(), {});
   const FmmPushConstants push{.out_features = p.out_features,
                               .in_features = p.in_features,
                               .w_row_stride = p.w_row_stride,
@@ -179,25 +180,26 @@ void VulkanBackend::fmm_synthesize(const FmmParams& p, const FmmOperands& o) {
                               .b_offset = p.b_offset,
                               .db_offset = p.db_offset,
                               .sequence_base = 0};
-  dispatch_items(pipeline, bindings, push, &FmmPushConstants::sequence_base, p.sequences, 1,
+  dispatch_items(buffers, pipeline, push, &FmmPushConstants::sequence_base, p.sequences, 1,
                  {ceil_div(uint64_t{p.out_features} * p.w_row_stride, kFmmWorkgroup), 0, 1});
-  keep_alive({o.connector, o.w_shared, o.b_shared, o.weight, o.bias});
 }
 
 void VulkanBackend::inr_layer(const InrLayerParams& p, const InrLayerOperands& o) {
   const uint32_t largest = validate_inr_layer(p, o, this, "vulkan");
   const InrLayerTiling tiling = inr_layer_tiling(device_.caps());
   const bool vec4_k = p.x_features % 4 == 0 && p.x_row_stride % 4 == 0 && p.w_row_stride % 4 == 0;
-  const auto& pipeline = device_.pipelines().get(kernels::inr_layer, {6, sizeof(InrLayerPushConstants)},
-                                                 inr_layer_constants(tiling, p, vec4_k));
   const Tensor pieces = upload_pieces(p.pieces);
-  const auto& tau = slice_of(o.tau);
-  const engine::BufferBinding bindings[] = {{p.x_features > 0 ? slice_of(o.x) : tau, false},
-                                            {tau, false},
-                                            {slice_of(&pieces), false},
-                                            {slice_of(o.weight), false},
-                                            {slice_of(o.bias), false},
-                                            {slice_of(o.y), true}};
+  // Without x features the binding gets the tau buffer; the kernel reads no x then.
+  OpBuffers buffers("inr_layer");
+  buffers.read_if(p.x_features > 0, o.x)
+      .read(o.tau)
+      .stand_in_for_absent()
+      .read(&pieces)
+      .read(o.weight)
+      .read(o.bias)
+      .write(o.y);
+  const auto& pipeline = device_.pipelines().get(kernels::inr_layer, buffers.interface<InrLayerPushConstants>(),
+                                                 inr_layer_constants(tiling, p, vec4_k));
   const InrLayerPushConstants push{.out_features = p.out_features,
                                    .x_features = p.x_features,
                                    .time_features = 1 + 2 * p.time_frequencies,
@@ -208,72 +210,70 @@ void VulkanBackend::inr_layer(const InrLayerParams& p, const InrLayerOperands& o
   const uint32_t groups_x = ceil_div(largest, tiling.tile_m) *
                             ceil_div(p.out_features, uint64_t{tiling.workgroup} * tiling.tile_n);
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  dispatch_items(pipeline, bindings, push, &InrLayerPushConstants::piece_base, piece_count, 1, {groups_x, 0, 1});
-  keep_alive({o.x, o.tau, o.weight, o.bias, o.y});
+  dispatch_items(buffers, pipeline, push, &InrLayerPushConstants::piece_base, piece_count, 1, {groups_x, 0, 1});
 }
 
 void VulkanBackend::inr_output(const InrOutputParams& p, const InrOutputOperands& o) {
   const uint32_t largest = validate_inr_output(p, o, this, "vulkan");
-  const auto& pipeline = device_.pipelines().get(kernels::inr_output, {8, sizeof(InrOutputPushConstants)}, {});
   const Tensor pieces = upload_pieces(p.pieces);
-  const auto& rotations = slice_of(o.rotations);
   // Without contacts the binding gets the rotations buffer; the kernel writes no contact then.
-  const engine::BufferBinding bindings[] = {{slice_of(o.y), false},
-                                            {slice_of(o.tau), false},
-                                            {slice_of(&pieces), false},
-                                            {slice_of(o.key_rotations), false},
-                                            {slice_of(o.key_translations), false},
-                                            {rotations, true},
-                                            {slice_of(o.translations), true},
-                                            {p.contact_count > 0 ? slice_of(o.contacts) : rotations, true}};
+  OpBuffers buffers("inr_output");
+  buffers.read(o.y)
+      .read(o.tau)
+      .read(&pieces)
+      .read(o.key_rotations)
+      .read(o.key_translations)
+      .write(o.rotations)
+      .stand_in_for_absent()
+      .write(o.translations)
+      .write_if(p.contact_count > 0, o.contacts);
+  const auto& pipeline = device_.pipelines().get(kernels::inr_output, buffers.interface<InrOutputPushConstants>(), {});
   const InrOutputPushConstants push{.joints = p.joints,
                                     .y_row_stride = p.y_row_stride,
                                     .contact_count = p.contact_count,
                                     .piece_base = 0,
                                     .blend_tau = p.blend_tau};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  dispatch_items(pipeline, bindings, push, &InrOutputPushConstants::piece_base, piece_count, 1,
+  dispatch_items(buffers, pipeline, push, &InrOutputPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kOutputWorkgroup), 0, 1});
-  keep_alive({o.y, o.tau, o.key_rotations, o.key_translations, o.rotations, o.translations, o.contacts});
 }
 
 void VulkanBackend::rot6d_to_matrix(const Rot6dParams& p, const Rot6dOperands& o) {
   validate_rot6d(p, o, this, "vulkan");
-  const auto& pipeline = device_.pipelines().get(kernels::rot6d_to_matrix, {2, sizeof(Rot6dPushConstants)}, {});
-  const engine::BufferBinding bindings[] = {{slice_of(o.rot6d), false}, {slice_of(o.matrices), true}};
+  OpBuffers buffers("rot6d_to_matrix");
+  buffers.read(o.rot6d).write(o.matrices);
+  const auto& pipeline = device_.pipelines().get(kernels::rot6d_to_matrix, buffers.interface<Rot6dPushConstants>(), {});
   // The kernel's base counts rotations: each workgroup of the grid covers kBodyWorkgroup of them.
   const Rot6dPushConstants push{.count = p.count, .base = 0};
-  dispatch_items(pipeline, bindings, push, &Rot6dPushConstants::base, ceil_div(p.count, kBodyWorkgroup), 0, {0, 1, 1},
+  dispatch_items(buffers, pipeline, push, &Rot6dPushConstants::base, ceil_div(p.count, kBodyWorkgroup), 0, {0, 1, 1},
                  kBodyWorkgroup);
-  keep_alive({o.rot6d, o.matrices});
 }
 
 void VulkanBackend::forward_kinematics(const ForwardKinematicsParams& p, const ForwardKinematicsOperands& o) {
   const uint32_t largest = validate_forward_kinematics(p, o, this, "vulkan");
-  const auto& pipeline =
-      device_.pipelines().get(kernels::forward_kinematics, {8, sizeof(ForwardKinematicsPushConstants)}, {});
   const Tensor pieces = upload_pieces(p.pieces);
   const Tensor parents = upload_words({reinterpret_cast<const uint32_t*>(p.parents.data()), p.parents.size()});
-  const auto& joints = slice_of(o.joints);
   // Without pose features the binding gets the joints buffer; the kernel writes none then.
-  const engine::BufferBinding bindings[] = {{slice_of(o.rotations), false},
-                                            {slice_of(o.translations), false},
-                                            {slice_of(o.rest_joints), false},
-                                            {slice_of(&pieces), false},
-                                            {slice_of(&parents), false},
-                                            {joints, true},
-                                            {slice_of(o.transforms), true},
-                                            {p.pose_features ? slice_of(o.pose_features) : joints, true}};
+  OpBuffers buffers("forward_kinematics");
+  buffers.read(o.rotations)
+      .read(o.translations)
+      .read(o.rest_joints)
+      .read(&pieces)
+      .read(&parents)
+      .write(o.joints)
+      .stand_in_for_absent()
+      .read_write(o.transforms)
+      .write_if(p.pose_features, o.pose_features);
+  const auto& pipeline =
+      device_.pipelines().get(kernels::forward_kinematics, buffers.interface<ForwardKinematicsPushConstants>(), {});
   const ForwardKinematicsPushConstants push{.piece_base = 0, .write_pose_features = p.pose_features ? 1u : 0u};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  dispatch_items(pipeline, bindings, push, &ForwardKinematicsPushConstants::piece_base, piece_count, 1,
+  dispatch_items(buffers, pipeline, push, &ForwardKinematicsPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kBodyWorkgroup), 0, 1});
-  keep_alive({o.rotations, o.translations, o.rest_joints, o.joints, o.transforms, o.pose_features});
 }
 
 void VulkanBackend::skin(const SkinParams& p, const SkinOperands& o) {
   validate_skin(p, o, this, "vulkan");
-  const auto& pipeline = device_.pipelines().get(kernels::skin_vertices, {7, sizeof(SkinPushConstants)}, {});
   // The grid's y is the row within a piece: longer pieces are cut to the device's limit.
   const uint32_t max_rows = device_.caps().max_workgroup_count[1];
   std::vector<FramePiece> cut;
@@ -285,118 +285,119 @@ void VulkanBackend::skin(const SkinParams& p, const SkinOperands& o) {
   uint32_t largest = 0;
   for (const FramePiece& piece : cut) largest = std::max(largest, piece.rows);
   const Tensor pieces = upload_pieces(cut);
-  const auto& shaped = slice_of(o.shaped);
-  const engine::BufferBinding bindings[] = {{shaped, false},
-                                            {slice_of(o.influence_joints), false},
-                                            {slice_of(o.influence_weights), false},
-                                            {p.pose_offsets ? slice_of(o.pose_offsets) : shaped, false},
-                                            {slice_of(o.transforms), false},
-                                            {slice_of(&pieces), false},
-                                            {slice_of(o.posed), true}};
+  // Without pose offsets the binding gets the shaped buffer; the kernel reads none then.
+  OpBuffers buffers("skin");
+  buffers.read(o.shaped)
+      .stand_in_for_absent()
+      .read(o.influence_joints)
+      .read(o.influence_weights)
+      .read_if(p.pose_offsets, o.pose_offsets)
+      .read(o.transforms)
+      .read(&pieces)
+      .write(o.posed);
+  const auto& pipeline = device_.pipelines().get(kernels::skin_vertices, buffers.interface<SkinPushConstants>(), {});
   const SkinPushConstants push{.vertices = p.vertices,
                                .influences = p.influences,
                                .has_pose_offsets = p.pose_offsets ? 1u : 0u,
                                .piece_base = 0};
   const auto piece_count = static_cast<uint32_t>(cut.size());
-  dispatch_items(pipeline, bindings, push, &SkinPushConstants::piece_base, piece_count, 2,
+  dispatch_items(buffers, pipeline, push, &SkinPushConstants::piece_base, piece_count, 2,
                  {ceil_div(p.vertices, kBodyWorkgroup), largest, 0});
-  keep_alive({o.shaped, o.influence_joints, o.influence_weights, o.pose_offsets, o.transforms, o.posed});
 }
 
 void VulkanBackend::bps_encode(const BpsParams& p, const BpsOperands& o) {
   validate_bps(p, o, this, "vulkan");
-  const auto& pipeline = device_.pipelines().get(kernels::bps_encode, {4, sizeof(BpsPushConstants)}, {});
-  const engine::BufferBinding bindings[] = {{slice_of(o.points), false},
-                                            {slice_of(o.rotations), false},
-                                            {slice_of(o.basis), false},
-                                            {slice_of(o.out), true}};
+  OpBuffers buffers("bps_encode");
+  buffers.read(o.points).read(o.rotations).read(o.basis).write(o.out);
+  const auto& pipeline = device_.pipelines().get(kernels::bps_encode, buffers.interface<BpsPushConstants>(), {});
   const BpsPushConstants push{.points = p.points,
                               .basis_points = p.basis_points,
                               .out_row_stride = p.out_row_stride,
                               .out_column = p.out_column,
                               .request_base = 0};
-  dispatch_items(pipeline, bindings, push, &BpsPushConstants::request_base, p.requests, 1,
+  dispatch_items(buffers, pipeline, push, &BpsPushConstants::request_base, p.requests, 1,
                  {ceil_div(p.basis_points, kObjectWorkgroup), 0, 1});
-  keep_alive({o.points, o.rotations, o.basis, o.out});
 }
 
 void VulkanBackend::object_motion(const ObjectMotionParams& p, const ObjectMotionOperands& o) {
   const uint32_t largest = validate_object_motion(p, o, this, "vulkan");
-  const auto& pipeline = device_.pipelines().get(kernels::object_motion, {5, sizeof(ObjectMotionPushConstants)}, {});
   const Tensor pieces = upload_pieces(p.pieces);
-  const engine::BufferBinding bindings[] = {{slice_of(o.markers), false},
-                                            {slice_of(o.touch_objects), false},
-                                            {slice_of(&pieces), false},
-                                            {slice_of(o.rotations), true},
-                                            {slice_of(o.translations), true}};
+  OpBuffers buffers("object_motion");
+  buffers.read(o.markers).read(o.touch_objects).read(&pieces).write(o.rotations).write(o.translations);
+  const auto& pipeline =
+      device_.pipelines().get(kernels::object_motion, buffers.interface<ObjectMotionPushConstants>(), {});
   const ObjectMotionPushConstants push{.marker_stride = p.marker_stride, .piece_base = 0};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  dispatch_items(pipeline, bindings, push, &ObjectMotionPushConstants::piece_base, piece_count, 1,
+  dispatch_items(buffers, pipeline, push, &ObjectMotionPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kObjectWorkgroup), 0, 1});
-  keep_alive({o.markers, o.touch_objects, o.rotations, o.translations});
 }
 
 void VulkanBackend::object_placement(const ObjectPlacementParams& p, const ObjectPlacementOperands& o) {
   validate_object_placement(p, o, this, "vulkan");
+  OpBuffers buffers("object_placement");
+  buffers.read(o.sampler_out).read(o.initial).read_write(o.goal_input).read_write(o.bps_rotations);
   const auto& pipeline =
-      device_.pipelines().get(kernels::object_placement, {4, sizeof(ObjectPlacementPushConstants)}, {});
-  const engine::BufferBinding bindings[] = {{slice_of(o.sampler_out), false},
-                                            {slice_of(o.initial), false},
-                                            {slice_of(o.goal_input), true},
-                                            {slice_of(o.bps_rotations), true}};
+      device_.pipelines().get(kernels::object_placement, buffers.interface<ObjectPlacementPushConstants>(), {});
   const ObjectPlacementPushConstants push{.requests = p.requests,
                                           .sampler_row_stride = p.sampler_row_stride,
                                           .goal_row_stride = p.goal_row_stride,
                                           .goal_t_column = p.goal_t_column};
-  stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(p.requests, kRequestWorkgroup), 1, 1});
-  keep_alive({o.sampler_out, o.initial, o.goal_input, o.bps_rotations});
+  dispatch(buffers, pipeline, push, {ceil_div(p.requests, kRequestWorkgroup), 1, 1});
 }
 
 void VulkanBackend::segment_keyframes(const SegmentKeyframesParams& p, const SegmentKeyframesOperands& o) {
   validate_segment_keyframes(p, o, this, "vulkan");
+  OpBuffers buffers("segment_keyframes");
+  buffers.read(o.goal_out)
+      .read(o.start)
+      .read(o.rest_joints)
+      .write(o.x_h)
+      .write(o.key_rotations)
+      .write(o.key_translations)
+      .write(o.frames);
   const auto& pipeline =
-      device_.pipelines().get(kernels::segment_keyframes, {7, sizeof(SegmentKeyframesPushConstants)}, {});
-  const engine::BufferBinding bindings[] = {{slice_of(o.goal_out), false},         {slice_of(o.start), false},
-                                            {slice_of(o.rest_joints), false},      {slice_of(o.x_h), true},
-                                            {slice_of(o.key_rotations), true},     {slice_of(o.key_translations), true},
-                                            {slice_of(o.frames), true}};
+      device_.pipelines().get(kernels::segment_keyframes, buffers.interface<SegmentKeyframesPushConstants>(), {});
   const SegmentKeyframesPushConstants push{
       .requests = p.requests, .joints = p.joints, .goal_row_stride = p.goal_row_stride};
-  stream_.dispatch(pipeline, bindings, bytes_of(push), {ceil_div(2ull * p.requests, kRequestWorkgroup), 1, 1});
-  keep_alive({o.goal_out, o.start, o.rest_joints, o.x_h, o.key_rotations, o.key_translations, o.frames});
+  dispatch(buffers, pipeline, push, {ceil_div(2ull * p.requests, kRequestWorkgroup), 1, 1});
 }
 
 void VulkanBackend::segment_to_canonical(const SegmentToCanonicalParams& p, const SegmentToCanonicalOperands& o) {
   const uint32_t largest = validate_segment_to_canonical(p, o, this, "vulkan");
-  const auto& pipeline =
-      device_.pipelines().get(kernels::segment_to_canonical, {5, sizeof(SegmentToCanonicalPushConstants)}, {});
   const Tensor pieces = upload_pieces(p.pieces);
-  const engine::BufferBinding bindings[] = {{slice_of(o.frames), false},
-                                            {slice_of(o.rest_joints), false},
-                                            {slice_of(&pieces), false},
-                                            {slice_of(o.rotations), true},
-                                            {slice_of(o.translations), true}};
+  OpBuffers buffers("segment_to_canonical");
+  buffers.read(o.frames).read(o.rest_joints).read(&pieces).read_write(o.rotations).read_write(o.translations);
+  const auto& pipeline =
+      device_.pipelines().get(kernels::segment_to_canonical, buffers.interface<SegmentToCanonicalPushConstants>(), {});
   const SegmentToCanonicalPushConstants push{.requests = p.requests, .joints = p.joints, .piece_base = 0};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  dispatch_items(pipeline, bindings, push, &SegmentToCanonicalPushConstants::piece_base, piece_count, 1,
+  dispatch_items(buffers, pipeline, push, &SegmentToCanonicalPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kRequestWorkgroup), 0, 1});
-  keep_alive({o.frames, o.rest_joints, o.rotations, o.translations});
 }
 
 void VulkanBackend::refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o) {
   validate_refine_pose(p, o, this, "vulkan");
-  const auto& pipeline = device_.pipelines().get(kernels::refine_pose, {13, sizeof(RefinePosePushConstants)}, {});
   static_assert(sizeof(RefinePiece) == 6 * sizeof(uint32_t));
   const Tensor pieces =
       upload_words({reinterpret_cast<const uint32_t*>(p.pieces.data()), 6 * p.pieces.size()});
-  // A request without object points still binds a buffer there (the kernel reads none).
-  const Tensor* points = p.object_points > 0 ? o.object_points : o.touch_objects;
-  const engine::BufferBinding bindings[] = {
-      {slice_of(o.joints), false},    {slice_of(o.transforms), false},    {slice_of(o.markers), false},
-      {slice_of(o.contacts), false},  {slice_of(o.time), false},          {slice_of(o.touch_objects), false},
-      {slice_of(o.sampler_out), false}, {slice_of(points), false},        {slice_of(&pieces), false},
-      {slice_of(o.rotations), true},  {slice_of(o.translations), true},   {slice_of(o.plan), true},
-      {slice_of(o.summary), true}};
+  // A request without object points still binds a buffer there: the touch objects' (the kernel reads none).
+  OpBuffers buffers("refine_pose");
+  buffers.read(o.joints)
+      .read(o.transforms)
+      .read(o.markers)
+      .read(o.contacts)
+      .read(o.time)
+      .read(o.touch_objects)
+      .stand_in_for_absent()
+      .read(o.sampler_out)
+      .read_if(p.object_points > 0, o.object_points)
+      .read(&pieces)
+      .read_write(o.rotations)
+      .read_write(o.translations)
+      .read_write(o.plan)
+      .write(o.summary);
+  const auto& pipeline =
+      device_.pipelines().get(kernels::refine_pose, buffers.interface<RefinePosePushConstants>(), {});
   const RefineRig& r = p.rig;
   const RefineSettings& s = p.settings;
   const RefinePosePushConstants push{.pieces_count = static_cast<uint32_t>(p.pieces.size()),
@@ -417,24 +418,25 @@ void VulkanBackend::refine_pose(const RefinePoseParams& p, const RefinePoseOpera
                                      .reach_seconds = s.reach_seconds,
                                      .max_reach = s.max_reach,
                                      .max_lean = s.max_lean};
-  stream_.dispatch(pipeline, bindings, bytes_of(push),
-                   {ceil_div(static_cast<uint64_t>(p.pieces.size()), kRefineWorkgroup), 1, 1});
-  keep_alive({o.joints, o.transforms, o.markers, o.contacts, o.time, o.touch_objects, o.sampler_out, points,
-              o.rotations, o.translations, o.plan, o.summary});
+  dispatch(buffers, pipeline, push, {ceil_div(static_cast<uint64_t>(p.pieces.size()), kRefineWorkgroup), 1, 1});
 }
 
 void VulkanBackend::attach_object(const AttachObjectParams& p, const AttachObjectOperands& o) {
   const uint32_t largest = validate_attach_object(p, o, this, "vulkan");
-  const auto& pipeline = device_.pipelines().get(kernels::attach_object, {6, sizeof(AttachObjectPushConstants)}, {});
   const Tensor pieces = upload_pieces(p.pieces);
-  const engine::BufferBinding bindings[] = {{slice_of(o.joints), false},        {slice_of(o.transforms), false},
-                                            {slice_of(o.touch_objects), false}, {slice_of(&pieces), false},
-                                            {slice_of(o.rotations), true},      {slice_of(o.translations), true}};
+  OpBuffers buffers("attach_object");
+  buffers.read(o.joints)
+      .read(o.transforms)
+      .read(o.touch_objects)
+      .read(&pieces)
+      .write(o.rotations)
+      .write(o.translations);
+  const auto& pipeline =
+      device_.pipelines().get(kernels::attach_object, buffers.interface<AttachObjectPushConstants>(), {});
   const AttachObjectPushConstants push{.wrist = p.wrist, .piece_base = 0};
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
-  dispatch_items(pipeline, bindings, push, &AttachObjectPushConstants::piece_base, piece_count, 1,
+  dispatch_items(buffers, pipeline, push, &AttachObjectPushConstants::piece_base, piece_count, 1,
                  {ceil_div(largest, kRefineWorkgroup), 0, 1});
-  keep_alive({o.joints, o.transforms, o.touch_objects, o.rotations, o.translations});
 }
 
 void VulkanBackend::finish() { stream_.submit_and_wait(); }

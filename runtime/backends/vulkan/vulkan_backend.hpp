@@ -10,6 +10,8 @@
 
 namespace toho::runtime {
 
+class OpBuffers;
+
 class VulkanBackend final : public Backend {
  public:
   VulkanBackend(Context& context, const VulkanBackendOptions& options, const LinearTiling& tiling = {});
@@ -47,14 +49,18 @@ class VulkanBackend final : public Backend {
   Tensor upload_pieces(std::span<const FramePiece> pieces);
   // Any words (uint32, int32) as a device tensor, bit for bit, kept alive by the stream.
   Tensor upload_words(std::span<const uint32_t> words);
-  void keep_alive(std::initializer_list<const Tensor*> tensors);
-  // Records a grid whose `axis` counts `items` (pieces, sequences, requests, batch items): as
-  // many dispatches as the device's workgroup-count limit on that axis needs, each with its
+  // Records one dispatch of `groups` workgroups on `buffers` (checked against `pipeline`) and
+  // keeps their tensors alive.
+  template <typename Push>
+  void dispatch(const OpBuffers& buffers, const engine::ComputePipeline& pipeline, const Push& push,
+                std::array<uint32_t, 3> groups);
+  // The same for a grid whose `axis` counts `items` (pieces, sequences, requests, batch items):
+  // as many dispatches as the device's workgroup-count limit on that axis needs, each with its
   // first item times `base_per_item` in the push constants' `base` member (a kernel that counts
   // invocations there gets its workgroup size). `groups` gives the other two axes.
   template <typename Push>
-  void dispatch_items(const engine::ComputePipeline& pipeline, std::span<const engine::BufferBinding> bindings,
-                      Push push, uint32_t Push::*base, uint32_t items, int axis, std::array<uint32_t, 3> groups,
+  void dispatch_items(const OpBuffers& buffers, const engine::ComputePipeline& pipeline, Push push,
+                      uint32_t Push::*base, uint32_t items, int axis, std::array<uint32_t, 3> groups,
                       uint32_t base_per_item = 1);
 
   engine::Device& device_;
