@@ -247,7 +247,8 @@ int generate_command(const std::vector<std::string>& args) {
     if (!f.gender.empty()) loaded.gender = f.gender;
   }
   const BodyModel& body = f.body.empty() ? procedural_body() : loaded;
-  std::vector<CliRequest> all = build_requests(f.defaults, f.requests_file, model.manifest, body);
+  const uint64_t max_requests = kMaxRequestsPerRun * f.shards;
+  std::vector<CliRequest> all = build_requests(f.defaults, f.requests_file, model.manifest, body, max_requests);
   if (!f.name_template.empty()) apply_name_template(f.name_template, all);
   check_unique_names(all);
 
@@ -291,7 +292,8 @@ int generate_command(const std::vector<std::string>& args) {
 
   const Generator generator(*backend, model, body);
   std::vector<GenerateRequest> batch;
-  for (const auto& r : requests) batch.push_back(r.request);
+  batch.reserve(requests.size());
+  for (auto& r : requests) batch.push_back(std::move(r.request));  // held once: the exports read batch[i]
   GenerateOptions options;
   options.temperature = f.temperature;
   options.refine = f.refine;
@@ -301,7 +303,8 @@ int generate_command(const std::vector<std::string>& args) {
                             {"backend", backend->name()},
                             {"outputs", nlohmann::json::array()}};
   if (f.resume) summary["skipped"] = skipped;
-  std::vector<nlohmann::json> entries(requests.size());
+  // Kept for the --json summary only: a long run without it holds no per-request record.
+  std::vector<nlohmann::json> entries(f.json_summary ? requests.size() : 0);
   size_t written = 0, failed = 0;
   double write_seconds = 0;  // writing and hashing the files, all requests
   uint64_t frames = 0;
@@ -310,6 +313,7 @@ int generate_command(const std::vector<std::string>& args) {
   options.on_motion = [&](size_t i, GeneratedMotion&& g) {
     const auto request_start = std::chrono::steady_clock::now();
     const CliRequest& r = requests[i];
+    const GenerateRequest& q = batch[i];
     nlohmann::json entry = {{"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"where", r.where},
                             {"frames", g.frames}};
     if (g.refinement) entry["refinement"] = exports::refinement_json(*g.refinement);
@@ -320,8 +324,8 @@ int generate_command(const std::vector<std::string>& args) {
     std::vector<std::filesystem::path> paths;
     try {
       if (!g.error.empty()) throw Error(g.error);
-      const MotionExportInput input{&g, &body, r.request.betas, r.request.object.get(), r.name, model_info, r.support,
-                                    {&r.request, r.understood}};
+      const MotionExportInput input{&g, &body, q.betas, q.object.get(), r.name, model_info, r.support,
+                                    {&q, r.understood}};
       for (const auto& ext : formats) {
         const auto path = std::filesystem::path(f.out) / (r.name + "." + ext);
         if (ext == "glb") write_glb(path, input);
@@ -346,7 +350,7 @@ int generate_command(const std::vector<std::string>& args) {
     entry["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - request_start).count();
     write_seconds += entry["seconds"].get<double>();
     manifest.append(entry);
-    entries[i] = std::move(entry);
+    if (f.json_summary) entries[i] = std::move(entry);
     if (progress) {
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const size_t handled = written + failed;

@@ -177,11 +177,15 @@ void load_start_pose(const std::string& spec, RequestDefaults& settings) {
     if (h.shape.size() != 2 || h.shape[0] == 0 || h.shape[1] != 165) {
       throw Error(path + ": 'poses' has shape " + npy_shape_string(h.shape) + ", expected (N, 165)");
     }
-    const auto poses = npy_to_float(npz.read("poses"), path + ": 'poses'");
+    // Frame 0 only: a motion of any length (or a zip bomb of one) costs one frame.
+    const auto poses = npy_to_float(npz.read_leading("poses", 1), path + ": 'poses'");
     axis_angle.assign(poses.begin(), poses.begin() + 165);
     if (npz.contains("trans")) {
-      const auto trans = npy_to_float(npz.read("trans"), path + ": 'trans'");
-      if (trans.size() < 3) throw Error(path + ": 'trans' holds fewer than 3 values");
+      const NpyHeader t = npz.header("trans");
+      if (t.shape.size() != 2 || t.shape[0] == 0 || t.shape[1] != 3) {
+        throw Error(path + ": 'trans' has shape " + npy_shape_string(t.shape) + ", expected (N, 3)");
+      }
+      const auto trans = npy_to_float(npz.read_leading("trans", 1), path + ": 'trans'");
       settings.start_translation.emplace();
       std::copy_n(trans.begin(), 3, settings.start_translation->begin());
     }
@@ -305,7 +309,8 @@ void check_unique_names(const std::vector<CliRequest>& requests) {
 }
 
 std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const std::string& jsonl_path,
-                                       const ModelManifest& manifest, const BodyModel& body) {
+                                       const ModelManifest& manifest, const BodyModel& body, uint64_t max_requests) {
+  const std::string limit_hint = "split the file, or run it in parts with --shard K/N (docs/BATCH.md)";
   std::vector<std::pair<RequestDefaults, std::string>> specs;  // (settings, where)
   if (jsonl_path.empty()) {
     specs.emplace_back(defaults, "the command line");
@@ -313,6 +318,18 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     std::ifstream in(jsonl_path);
     if (!in) throw Error(jsonl_path + ": cannot open the requests file");
     std::string line;
+    // Counted first, in one cheap pass: a file of a million lines is refused in a fraction of a
+    // second instead of after gigabytes of parsed requests.
+    uint64_t lines = 0;
+    while (std::getline(in, line)) {
+      if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
+    }
+    if (lines > max_requests) {
+      throw UsageError(jsonl_path + ": " + std::to_string(lines) + " requests, over the limit of " +
+                       std::to_string(max_requests) + " for one run; " + limit_hint);
+    }
+    in.clear();
+    in.seekg(0);
     for (size_t number = 1; std::getline(in, line); ++number) {
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
       const std::string where = jsonl_path + ":" + std::to_string(number);
@@ -420,9 +437,17 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     if (specs.empty()) throw UsageError(jsonl_path + ": no requests in the file");
   }
 
+  uint64_t total = 0;
+  for (const auto& [s, where] : specs) total += s.variation ? 1 : s.variations;
+  if (total > max_requests) {
+    throw UsageError((jsonl_path.empty() ? std::string("the command line") : jsonl_path) + ": " +
+                     std::to_string(total) + " requests once variations are counted, over the limit of " +
+                     std::to_string(max_requests) + " for one run; " + limit_hint);
+  }
   ObjectCache objects;
   GroundContact ground(body);
   std::vector<CliRequest> out;
+  out.reserve(total);
   for (size_t i = 0; i < specs.size(); ++i) {
     const auto& [s, where] = specs[i];
     if (!(s.fps > 0) || s.fps > 10000) throw UsageError(where + ": fps must be in (0, 10000]");
@@ -447,6 +472,17 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     q.seed = s.seed;
     const ResolvedSegment a = resolve_segment(s.approach, s.fps, where + ": approach");
     const ResolvedSegment m = resolve_segment(s.manipulation, s.fps, where + ": manipulation");
+    // The exports need frames in time order (a glTF animation's times increase); the library
+    // itself evaluates any τ order.
+    for (const auto& [segment, what] : {std::pair{&a, "approach_tau"}, std::pair{&m, "manipulation_tau"}}) {
+      for (size_t k = 1; k < segment->tau.size(); ++k) {
+        if (segment->tau[k] < segment->tau[k - 1]) {
+          throw UsageError(where + ": " + what + " goes back at value " + std::to_string(k) + " (" +
+                           runtime::shortest_text(segment->tau[k]) + " after " +
+                           runtime::shortest_text(segment->tau[k - 1]) + "); frames are exported in time order");
+        }
+      }
+    }
     q.approach.tau = a.tau, q.approach.duration_seconds = a.seconds;
     q.manipulation.tau = m.tau, q.manipulation.duration_seconds = m.seconds;
     base.fps = s.fps;

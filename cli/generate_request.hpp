@@ -126,8 +126,13 @@ void check_unique_names(const std::vector<CliRequest>& requests);
 // The requests of one run: from the defaults alone, or one per line of `jsonl_path` (each
 // line's keys override the defaults); every request repeated `variations` times with its own
 // latent stream. Objects are loaded once per distinct source; a start translation left to its
-// default is put on the ground for `body`. Errors name the line and key.
+// default is put on the ground for `body`. Errors name the line and key. More than
+// `max_requests` (lines, or requests once variations are counted) is refused before they are
+// built: every request is held in memory until the run ends (a few KB each).
 std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const std::string& jsonl_path,
-                                       const ModelManifest& manifest, const BodyModel& body);
+                                       const ModelManifest& manifest, const BodyModel& body, uint64_t max_requests);
+
+// The requests one run takes (times the shard count with --shard K/N: a shard takes its part).
+inline constexpr uint64_t kMaxRequestsPerRun = 100000;
 
 }  // namespace toho::cli

@@ -100,6 +100,11 @@ else()
   message(WARNING "clang++ not found: the fuzz test is not built (scripts/install-deps.sh installs clang)")
 endif()
 
+# Hostile inputs to the executable (docs/RELIABILITY.md): each refused with one named line,
+# nothing left behind, within 10 s and 1 GiB, or (valid but huge) run within those bounds.
+add_test(NAME hostile.cli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/hostile/cli/hostile_cli.py $<TARGET_FILE:toho_cli>
+  --json ${CMAKE_CURRENT_BINARY_DIR}/hostile_cli.json)
+
 # A program outside the tree builds on the library: installed (find_package) and add_subdirectory.
 add_test(NAME architecture.consumer
   COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer/consumer_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

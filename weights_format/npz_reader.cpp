@@ -244,7 +244,9 @@ NpyHeader NpzReader::header(std::string_view name) {
   return read_header(stream, member, where, &offset);
 }
 
-NpyArray NpzReader::read(std::string_view name) {
+NpyArray NpzReader::read(std::string_view name) { return read(name, ~uint64_t{0}); }
+
+NpyArray NpzReader::read(std::string_view name, uint64_t max_bytes) {
   const Member& member = archive_->find(name);
   const std::string where = archive_->where(member);
   MemberStream stream(archive_->zip, member, where);
@@ -258,9 +260,38 @@ NpyArray NpzReader::read(std::string_view name) {
     fail(where, "header says shape " + npy_shape_string(array.header.shape) + " of " + array.header.descr + " = " +
                     std::to_string(needed) + " bytes but " + std::to_string(present) + " bytes follow");
   }
+  if (needed > max_bytes) {
+    fail(where, "holds " + std::to_string(needed) + " bytes of data (shape " + npy_shape_string(array.header.shape) +
+                    "), over the " + std::to_string(max_bytes) + "-byte limit for this array");
+  }
   array.data.resize(static_cast<size_t>(needed));
   stream.read(array.data);
   stream.finish();
+  return array;
+}
+
+NpyArray NpzReader::read_leading(std::string_view name, uint64_t rows) {
+  const Member& member = archive_->find(name);
+  const std::string where = archive_->where(member);
+  MemberStream stream(archive_->zip, member, where);
+  size_t offset = 0;
+  NpyArray array;
+  array.header = read_header(stream, member, where, &offset);
+  if (array.header.type == NpyType::object) fail(where, "is an object array; its rows cannot be read");
+  if (array.header.fortran_order) fail(where, "is in Fortran order; its leading rows are not contiguous");
+  if (array.header.shape.empty() || array.header.shape[0] < rows) {
+    fail(where, "has shape " + npy_shape_string(array.header.shape) + ", fewer than the " + std::to_string(rows) +
+                    " rows wanted");
+  }
+  const uint64_t all = array.header.data_bytes();
+  if (all != member.size - offset) {
+    fail(where, "header says shape " + npy_shape_string(array.header.shape) + " of " + array.header.descr + " = " +
+                    std::to_string(all) + " bytes but " + std::to_string(member.size - offset) + " bytes follow");
+  }
+  const uint64_t row_bytes = array.header.shape[0] == 0 ? 0 : all / array.header.shape[0];
+  array.header.shape[0] = rows;
+  array.data.resize(static_cast<size_t>(rows * row_bytes));
+  stream.read(array.data);  // the rest of the member is never inflated (so its CRC is not checked)
   return array;
 }
 

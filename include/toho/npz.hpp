@@ -37,6 +37,14 @@ class NpzReader {
   // its header and no data (its pickle is not read). A missing member is an error naming the
   // member and the file and listing what is there.
   NpyArray read(std::string_view name);
+  // As read(), but refuses (naming the member, before inflating anything past the header) an
+  // array whose data is over `max_bytes`: a small file can declare gigabytes that inflate from
+  // zeros (a zip bomb), and its directory's sizes are consistent with that.
+  NpyArray read(std::string_view name, uint64_t max_bytes);
+  // The first `rows` entries along axis 0 of a C-order array (shape[0] becomes `rows`), reading
+  // nothing after them: frame 0 of a long motion costs one frame. Throws for a Fortran-order or
+  // object array, or one with fewer rows.
+  NpyArray read_leading(std::string_view name, uint64_t rows);
   const std::filesystem::path& path() const;
 
  private:

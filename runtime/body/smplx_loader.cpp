@@ -13,6 +13,10 @@
 namespace toho {
 namespace {
 
+// The largest array of a body file the loader inflates: SMPL-X v1.1's posedirs is 122 MB in
+// float64. Past this a file is refused by its header, before a byte of it is inflated.
+constexpr uint64_t kMaxMemberBytes = 512ull << 20;
+
 std::string shape_text(const std::vector<uint64_t>& shape) {
   std::string text = "(";
   for (size_t i = 0; i < shape.size(); ++i) text += (i ? ", " : "") + std::to_string(shape[i]);
@@ -37,9 +41,9 @@ class SmplxFile {
     return header;
   }
 
-  std::vector<double> doubles(const char* key) { return npy_to_double(npz_.read(key), where(key)); }
-  std::vector<float> floats(const char* key) { return npy_to_float(npz_.read(key), where(key)); }
-  std::vector<int64_t> integers(const char* key) { return npy_to_int64(npz_.read(key), where(key)); }
+  std::vector<double> doubles(const char* key) { return npy_to_double(npz_.read(key, kMaxMemberBytes), where(key)); }
+  std::vector<float> floats(const char* key) { return npy_to_float(npz_.read(key, kMaxMemberBytes), where(key)); }
+  std::vector<int64_t> integers(const char* key) { return npy_to_int64(npz_.read(key, kMaxMemberBytes), where(key)); }
   std::string where(const char* key) const { return file_ + ": key '" + std::string(key) + "'"; }
   const std::string& file() const { return file_; }
 
@@ -65,6 +69,12 @@ BodyModel load_smplx(const std::filesystem::path& path, const SmplxLoadOptions& 
   const std::string vs = std::to_string(v);
   if (v == 0 || v > (1u << 24)) throw Error(file.where("v_template") + " holds " + vs + " vertices");
   const NpyHeader f_header = file.expect("f", {0, 3}, "(triangles, 3)");
+  // A closed mesh has about two triangles per vertex; far more is a hostile file, refused
+  // before its faces are inflated.
+  if (f_header.shape[0] > 4 * v) {
+    throw Error(file.where("f") + " holds " + std::to_string(f_header.shape[0]) + " triangles for " + vs +
+                " vertices (more than 4 per vertex)");
+  }
   const NpyHeader s_header = file.expect("shapedirs", {v, 3, 0}, "(" + vs + ", 3, shapes)");
   if (s_header.shape[2] < kBodyShapes) {
     throw Error(file.where("shapedirs") + " has " + std::to_string(s_header.shape[2]) + " shape directions, the engine needs " +

@@ -10,6 +10,7 @@
 
 #include "runtime/object/mesh_import.hpp"
 #include "runtime/object/object_checks.hpp"
+#include "runtime/object/obj_layout_check.hpp"
 #include "runtime/object/ply_layout_check.hpp"
 #include "toho/error.hpp"
 #include "toho/object.hpp"
@@ -100,6 +101,7 @@ ObjectShape load_object(const std::filesystem::path& path, const ObjectLoadOptio
 
   const std::vector<std::byte> bytes = read_object_file(path, where);
   if (format == object::ObjectFileFormat::ply) object::check_ply_layout(where, bytes);
+  if (format == object::ObjectFileFormat::obj) object::check_obj_layout(where, bytes);
   object::ImportedGeometry geometry = object::import_object_file(where, bytes, format);
   if (geometry.vertices.empty()) throw Error(where + ": the file has no vertices");
 

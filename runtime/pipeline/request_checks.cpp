@@ -35,17 +35,6 @@ float rotation_error(const Matrix3& r) {
   return std::max(worst, std::fabs(det - 1.0f));
 }
 
-// Empty when the segment's τ never goes back (its frames are output, and exported, in time order).
-std::string check_increasing(const std::vector<float>& tau, const char* what) {
-  for (size_t i = 1; i < tau.size(); ++i) {
-    if (tau[i] < tau[i - 1]) {
-      return std::string(what) + " goes back at value " + std::to_string(i) + " (" + number(tau[i]) + " after " +
-             number(tau[i - 1]) + "); a segment's frames are output in time order";
-    }
-  }
-  return {};
-}
-
 }  // namespace
 
 // The checks run in this order: a request with several faults is told the first.
@@ -126,10 +115,6 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
     validate_tau(checked.tau_manipulation, "manipulation tau");
   } catch (const Error& e) {
     return field_error(index, e.what());
-  }
-  for (const auto& [tau, what] : {std::pair{&checked.tau_approach, "approach tau"},
-                                  std::pair{&checked.tau_manipulation, "manipulation tau"}}) {
-    if (std::string error = check_increasing(*tau, what); !error.empty()) return field_error(index, error);
   }
   for (const SegmentTiming* t : {&q.approach, &q.manipulation}) {
     if (!(t->duration_seconds > 0) || !(t->duration_seconds <= kMaxSegmentSeconds)) {

@@ -8,6 +8,11 @@ fresh out folder under limits. A case passes when the process
   - leaves nothing in its out folder,
   - finishes within 10 s of wall time with a peak RSS under 1 GiB (os.wait4's rusage).
 
+Two kinds of case are not refusals. "succeeds": a large but valid input (a start pose from a
+motion of millions of frames) runs to exit 0 within the same limits. "bounded": a valid run too
+long to finish here (30,000 requests) is stopped after 10 s, and must not have failed or
+grown past 1 GiB by then.
+
     hostile_cli.py TOHO_EXECUTABLE [--only NAME] [--json FIGURES.json]
 
 Standard library only. docs/RELIABILITY.md lists the classes and the figures.
@@ -21,7 +26,7 @@ import subprocess
 import sys
 import tempfile
 import time
-import zipfile
+import zlib
 
 WALL_LIMIT_S = 10.0
 RSS_LIMIT_BYTES = 1 << 30
@@ -43,20 +48,45 @@ def npy_header(shape, dtype="<f4"):
     return b"\x93NUMPY\x01\x00" + struct.pack("<H", len(text)) + text.encode()
 
 
-def zip_bomb_npz(path, members):
-    """An .npz whose members inflate to `members[name] = (shape, fill)`: zeros compress ~1000:1."""
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
-        for name, shape in members.items():
-            count = 1
-            for d in shape:
-                count *= d
-            with z.open(name + ".npy", "w", force_zip64=True) as member:
-                member.write(npy_header(shape))
-                block = b"\0" * (1 << 20)
-                left = 4 * count
-                while left > 0:
-                    member.write(block[: min(left, len(block))])
-                    left -= len(block)
+def deflated_zeros_member(header, zero_bytes):
+    """(crc32, deflate stream) of `header` followed by `zero_bytes` zeros, made in well under a
+    second for gigabytes: after a full flush, deflate encodes each 16 MiB run of zeros as the
+    same bytes, so the stream is one block repeated (the CRC is still computed for real)."""
+    block = 1 << 24
+    zeros = bytes(block)
+    c = zlib.compressobj(9, zlib.DEFLATED, -15)
+    parts = [c.compress(header) + c.flush(zlib.Z_FULL_FLUSH)]
+    repeated = c.compress(zeros) + c.flush(zlib.Z_FULL_FLUSH)
+    crc = zlib.crc32(header)
+    whole, tail = divmod(zero_bytes, block)
+    parts.append(repeated * whole)
+    for _ in range(whole):
+        crc = zlib.crc32(zeros, crc)
+    parts.append(c.compress(bytes(tail)) + c.flush(zlib.Z_FINISH))
+    return crc & 0xFFFFFFFF, b"".join(parts)
+
+
+def npz_file(path, members):
+    """A zip of NAME.npy members, written by hand so that bombs need no gigabytes of work:
+    members[name] = (shape, dtype) is all zeros, deflated. Sizes stay under 4 GiB (no ZIP64)."""
+    local, central = [], []
+    offset = 0
+    for name, (shape, dtype) in members.items():
+        header = npy_header(shape, dtype)
+        count = 1
+        for d in shape:
+            count *= d
+        size = len(header) + count * int(dtype[-1])
+        crc, data = deflated_zeros_member(header, size - len(header))
+        filename = (name + ".npy").encode()
+        fields = struct.pack("<HHHHHIIIHH", 20, 0, 8, 0, 0x21, crc, len(data), size, len(filename), 0)
+        local.append(struct.pack("<I", 0x04034B50) + fields + filename + data)
+        central.append(struct.pack("<IH", 0x02014B50, 20) + fields + struct.pack("<HHHII", 0, 0, 0, 0, offset) + filename)
+        offset += len(local[-1])
+    directory = b"".join(central)
+    end = struct.pack("<IHHHHIIH", 0x06054B50, 0, 0, len(members), len(members), len(directory), offset, 0)
+    with open(path, "wb") as f:
+        f.write(b"".join(local) + directory + end)
 
 
 def obj_with_polygon(path, vertices):
@@ -85,8 +115,8 @@ def cases(work):
     c = []
     gen = ["generate", "--backend", "cpu", "--quiet"]
 
-    def add(name, argv, expect, make=None):
-        c.append((name, argv, expect, make))
+    def add(name, argv, expect, make=None, kind="refused"):
+        c.append((name, argv, expect, make, kind))
 
     st = os.path.join(work, "many_tensors.safetensors")
     add("safetensors_300k_tensors", ["info", st], "many_tensors.safetensors",
@@ -96,17 +126,24 @@ def cases(work):
     lines = os.path.join(work, "million.jsonl")
     add("jsonl_1m_lines", gen + ["--requests", lines], "million.jsonl", lambda: many_lines(lines, 1_000_000))
     var = os.path.join(work, "variations.jsonl")
-    add("jsonl_variations_bomb", gen + ["--requests", var], "variations",
-        lambda: jsonl(var, ['{"variations": 10000}'] * 3))
+    add("jsonl_variations_30k", gen + ["--requests", var, "--format", "npz"], None,
+        lambda: jsonl(var, ['{"variations": 10000}'] * 3), kind="bounded")
+    over = os.path.join(work, "variations_over.jsonl")
+    add("jsonl_variations_over_limit", gen + ["--requests", over], "requests once variations are counted",
+        lambda: jsonl(over, ['{"variations": 10000}'] * 11))
     pose_bomb = os.path.join(work, "pose_bomb.npz")
-    add("start_pose_npz_bomb", gen + ["--start-pose", pose_bomb], "pose_bomb.npz",
-        lambda: zip_bomb_npz(pose_bomb, {"poses": (3_000_000, 165), "trans": (3_000_000, 3)}))
+    add("start_pose_npz_bomb", gen + ["--start-pose", pose_bomb, "--format", "npz"], None, kind="succeeds", make=
+        lambda: npz_file(pose_bomb, {"poses": ((3_000_000, 165), "<f4"), "trans": ((3_000_000, 3), "<f4")}))
     trans_bomb = os.path.join(work, "trans_bomb.npz")
-    add("start_pose_trans_bomb", gen + ["--start-pose", trans_bomb], "trans_bomb.npz",
-        lambda: zip_bomb_npz(trans_bomb, {"poses": (1, 165), "trans": (600_000_000, 3)}))
+    add("start_pose_trans_bomb", gen + ["--start-pose", trans_bomb, "--format", "npz"], None, kind="succeeds", make=
+        lambda: npz_file(trans_bomb, {"poses": ((1, 165), "<f4"), "trans": ((300_000_000, 3), "<f4")}))
     body_bomb = os.path.join(work, "body_bomb.npz")
+    # A body whose every key is valid but its faces, 1.2 GB of them.
     add("smplx_faces_bomb", gen + ["--body", body_bomb], "body_bomb.npz",
-        lambda: zip_bomb_npz(body_bomb, {"f": (600_000_000, 3)}))
+        lambda: npz_file(body_bomb, {"v_template": ((10, 3), "<f8"), "f": ((100_000_000, 3), "<i4"),
+                                     "shapedirs": ((10, 3, 10), "<f8"), "posedirs": ((10, 3, 486), "<f8"),
+                                     "J_regressor": ((55, 10), "<f8"), "weights": ((10, 55), "<f8"),
+                                     "kintree_table": ((2, 55), "<i8")}))
 
     # Values that would give non-finite or absurd motion: refused up front, naming the field.
     add("flag_temperature_1e30", gen + ["--temperature", "1e30"], "temperature")
@@ -139,11 +176,21 @@ def cases(work):
 
 # ---------------------------------------------------------------- the driver
 
-def run_case(toho, name, argv, expect, make, work):
+def run_case(toho, name, argv, expect, make, work, kind):
     out = os.path.join(work, "out_" + name)
     os.makedirs(out)
     if make is not None:
-        make()
+        # In a child: a forked process starts with its parent's peak RSS as its own, so the
+        # driver stays small (the 300,000-tensor header is hundreds of MB as a Python dict).
+        maker = os.fork()
+        if maker == 0:
+            try:
+                make()
+                os._exit(0)
+            except BaseException:
+                os._exit(1)
+        if os.waitstatus_to_exitcode(os.waitpid(maker, 0)[1]) != 0:
+            raise RuntimeError(f"{name}: making its input failed")
     command = [toho] + argv + (["--out", out] if argv[0] == "generate" else [])
     start = time.monotonic()
     with tempfile.TemporaryFile() as err:
@@ -153,6 +200,10 @@ def run_case(toho, name, argv, expect, make, work):
         while True:
             pid, status, usage = os.wait4(process.pid, os.WNOHANG)
             if pid != 0:
+                break
+            if kind == "bounded" and time.monotonic() - start > WALL_LIMIT_S:
+                process.kill()
+                pid, status, usage = os.wait4(process.pid, 0)
                 break
             if time.monotonic() - start > WALL_LIMIT_S * 3:
                 timed_out = True
@@ -172,19 +223,24 @@ def run_case(toho, name, argv, expect, make, work):
     problems = []
     if timed_out:
         problems.append(f"no answer in {WALL_LIMIT_S * 3:.0f} s")
-    elif not 1 <= code <= 127:
-        problems.append(f"exit status {code}")
-    if len(lines) != 1:
-        problems.append(f"{len(lines)} lines on stderr")
-    elif expect not in lines[0]:
-        problems.append(f"stderr does not name {expect!r}")
-    if left:
-        problems.append(f"left {left[:3]}")
-    if wall > WALL_LIMIT_S:
+    elif kind == "refused":
+        if not 1 <= code <= 127:
+            problems.append(f"exit status {code}")
+        if len(lines) != 1:
+            problems.append(f"{len(lines)} lines on stderr")
+        elif expect not in lines[0]:
+            problems.append(f"stderr does not name {expect!r}")
+        if left:
+            problems.append(f"left {left[:3]}")
+    elif kind == "succeeds" and code != 0:
+        problems.append(f"exit status {code}: {text[:200]}")
+    elif kind == "bounded" and code not in (0, -9):
+        problems.append(f"exit status {code}: {text[:200]}")
+    if wall > WALL_LIMIT_S + (0.5 if kind == "bounded" else 0):
         problems.append(f"{wall:.1f} s")
     if rss is not None and rss > RSS_LIMIT_BYTES:
         problems.append(f"peak RSS {rss / 2**20:.0f} MiB")
-    return {"case": name, "exit": code, "seconds": round(wall, 2),
+    return {"case": name, "kind": kind, "exit": code, "seconds": round(wall, 2),
             "peak_rss_mib": None if rss is None else round(rss / 2**20, 1),
             "stderr": lines[0][:300] if len(lines) == 1 else text[:300], "problems": problems}
 
@@ -197,10 +253,10 @@ def main():
     args = parser.parse_args()
     results = []
     with tempfile.TemporaryDirectory(prefix="toho-hostile-") as work:
-        for name, argv, expect, make in cases(work):
+        for name, argv, expect, make, kind in cases(work):
             if args.only and args.only not in name:
                 continue
-            r = run_case(args.toho, name, argv, expect, make, work)
+            r = run_case(args.toho, name, argv, expect, make, work, kind)
             results.append(r)
             status = "ok  " if not r["problems"] else "FAIL"
             print(f"{status} {name}: exit {r['exit']}, {r['seconds']} s, {r['peak_rss_mib']} MiB: "

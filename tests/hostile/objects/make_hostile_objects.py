@@ -6,6 +6,7 @@ cases.json. Standard library only.
     /usr/bin/python3 tests/hostile/objects/make_hostile_objects.py     # rewrites the folder in place
 """
 import json
+import math
 import os
 import struct
 
@@ -105,6 +106,11 @@ CASES = {
                               "vertex 0 is (nan, 0, 0); every coordinate must be finite"),
     "index_out_of_range.obj": (obj(TRIANGLE, [(1, 2, 7)]), "cannot parse it as OBJ: OBJ: vertex index out of range"),
     "negative_index_out_of_range.obj": (obj(TRIANGLE, [(1, 2, -9)]), "OBJ: vertex index out of range"),
+    # One polygon of 1025 vertices: assimp's triangulation is quadratic in a polygon's size
+    # (100,000 vertices: no answer in minutes), so faces are counted before it runs.
+    "huge_polygon.obj": (obj([(math.cos(i / 163.0), math.sin(i / 163.0), 0.0) for i in range(1025)],
+                             [tuple(range(1, 1026))]),
+                         "line 1027: a face of 1025 vertices, over the limit of 1024 per polygon"),
     "zero_index.obj": (obj(TRIANGLE, [(1, 2, 0)]), "OBJ: Invalid face index"),
     "faces_without_vertices.obj": (b"# faces and no vertices\nf 1 2 3\nf 3 2 1\n", "OBJ: vertex index out of range"),
     "index_out_of_range.ply": (ascii_ply(TRIANGLE + [(1, 1, 0)], [(0, 1, 9)]), "face 0 uses vertex 9, but the file has 4 vertices"),
