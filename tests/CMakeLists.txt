@@ -29,6 +29,8 @@ toho_test(object_test object_test.cpp)
 target_compile_definitions(object_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 toho_test(object_ops_test object_ops_test.cpp)
 toho_test(refine_ops_test refine_ops_test.cpp)
+# Every op of toho::Backend, cpu against Vulkan, over one table of cases (tests/op_parity_test.cpp).
+toho_test(op_parity_test op_parity_test.cpp)
 toho_test(request_ops_test request_ops_test.cpp)
 toho_test(generator_test generator_test.cpp)
 target_compile_definitions(generator_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
