@@ -14,7 +14,7 @@ endfunction()
 toho_test(engine_test range_allocator_test.cpp hazard_tracker_test.cpp device_selection_test.cpp vk_result_test.cpp
   host_buffer_pool_test.cpp)
 toho_test(vulkan_engine_test context_test.cpp external_context_test.cpp buffer_arena_test.cpp command_stream_test.cpp validation_capture_test.cpp)
-toho_test(linear_test linear_parity_test.cpp cpu_backend_test.cpp linear_errors_test.cpp)
+toho_test(linear_test linear_plan_test.cpp cpu_backend_test.cpp linear_errors_test.cpp)
 toho_test(weights_test weights_format_test.cpp weights_hostile_test.cpp)
 toho_test(tau_test tau_schedule_test.cpp)
 toho_test(philox_test philox_test.cpp)
