@@ -1,6 +1,6 @@
-// The body ops and rig (FK, pose correctives, LBS): against a double-precision SMPL-X
-// reference written here from the formulas, Vulkan against cpu, and the known answers of
-// skinning (rest pose, one joint, a rigid root motion).
+// The body ops and rig (FK, pose correctives, LBS) on both backends: against a double-precision
+// SMPL-X reference written here from the formulas, and the known answers of skinning (rest pose,
+// one joint, a rigid root motion). Vulkan against cpu: tests/op_parity_test.cpp.
 #include <array>
 #include <cmath>
 #include <random>
@@ -319,54 +319,10 @@ TEST_P(BodyTest, BadInputsAreNamed) {
 
 TOHO_BOTH_BACKENDS(BodyTest);
 
-// Vulkan against cpu on shapes the kernels must get right: frames no piece covers (left as
-// they were), one vertex, many influences, the staging (discrete GPU) memory path.
-class BodyParityTest : public VulkanTest {};
+// The procedural body on the Vulkan backend.
+using BodyVulkanTest = VulkanTest;
 
-TEST_F(BodyParityTest, VulkanMatchesCpuOnOddShapes) {
-  auto cpu = make_cpu_backend();
-  auto vulkan = make_vulkan_backend(context());
-  for (const uint32_t vertex_count : {1u, 301u}) {
-    const BodyModel body = random_body(std::max(vertex_count, 20u), 9 + vertex_count, true);
-    std::mt19937 rng(vertex_count);
-    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-    const uint32_t rows = 37, sequences = 4;
-    const std::vector<FramePiece> pieces = {{3, 0, 7}, {0, 9, 13}, {2, 22, 1}, {1, 24, 12}};  // rows 7, 8, 23, 36 uncovered
-    std::vector<float> betas(sequences * kBodyShapes), translations(rows * 3);
-    for (auto& b : betas) b = 2.0f * u(rng);
-    for (auto& t : translations) t = u(rng);
-    const std::vector<float> rotations = random_rotations(size_t{rows} * kBodyJoints, rng, 1.5);
-    std::vector<std::vector<float>> outputs[2];
-    Backend* backends[2] = {cpu.get(), vulkan.get()};
-    for (int b = 0; b < 2; ++b) {
-      Backend& backend = *backends[b];
-      auto upload = [&](std::span<const float> values) {
-        Tensor t = backend.create_tensor(values.size());
-        backend.write(t, values);
-        return t;
-      };
-      BodyRig rig(backend, body);
-      const BodyShapes shapes = rig.shape(upload(betas), sequences, true);
-      const BodyFrames frames = rig.pose(shapes, pieces, rows, upload(rotations), upload(translations), {true, true});
-      for (const Tensor* t : {&frames.joints, &frames.transforms, &frames.markers, &frames.mesh}) {
-        std::vector<float> values(t->size());
-        backend.read(*t, values);
-        outputs[b].push_back(std::move(values));
-      }
-    }
-    const char* names[] = {"joints", "transforms", "markers", "mesh"};
-    for (int i = 0; i < 4; ++i) {
-      expect_close(outputs[1][i], outputs[0][i], 1e-5f, 1e-5f, std::string(names[i]) + ", V = " + std::to_string(vertex_count));
-    }
-    // Uncovered rows stay zero (new tensors read as zeros on both backends).
-    const size_t per_row = outputs[1][3].size() / rows;
-    for (uint32_t r : {7u, 8u, 23u, 36u}) {
-      for (size_t i = 0; i < per_row; ++i) ASSERT_EQ(outputs[1][3][r * per_row + i], 0.0f) << "uncovered row " << r;
-    }
-  }
-}
-
-TEST_F(BodyParityTest, ProceduralBodyFingertipsFollowTheirFingers) {
+TEST_F(BodyVulkanTest, ProceduralBodyFingertipsFollowTheirFingers) {
   const BodyModel& body = procedural_body();
   ASSERT_NO_THROW(validate_body_model(body));
   auto backend = make_vulkan_backend(context());

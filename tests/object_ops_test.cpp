@@ -1,5 +1,6 @@
-// The object ops: BPS against the PyTorch fixture, stage 4's object motion against known
-// answers (rigid hands, reflections, degenerate marker sets), Vulkan against cpu.
+// The object ops on both backends: BPS against the PyTorch fixture, stage 4's object motion
+// against known answers (rigid hands, reflections, degenerate marker sets). Vulkan against cpu:
+// tests/op_parity_test.cpp.
 #include <cmath>
 #include <random>
 
@@ -156,66 +157,6 @@ TEST_P(ObjectOpsTest, BadInputsAreNamed) {
 }
 
 TOHO_BOTH_BACKENDS(ObjectOpsTest);
-
-class ObjectOpsParityTest : public VulkanTest {};
-
-TEST_F(ObjectOpsParityTest, VulkanMatchesCpuOnNoisyHandsAndOddShapes) {
-  auto cpu = make_cpu_backend();
-  auto vulkan = make_vulkan_backend(context());
-  std::mt19937 rng(8);
-  std::normal_distribution<float> noise(0.0f, 0.003f);
-  const uint32_t rows = 29, sequences = 3, stride = 14;
-  const std::vector<FramePiece> pieces = {{2, 0, 10}, {0, 12, 1}, {1, 15, 14}};
-  std::vector<float> markers(rows * stride * 3);
-  const std::vector<float> hand = hand_markers();
-  for (uint32_t row = 0; row < rows; ++row) {
-    const M3 r = random_rotation(rng);
-    for (uint32_t i = 0; i < stride; ++i) {
-      const auto p = rotate_point(r, &hand[3 * (i % 6)]);
-      for (int c = 0; c < 3; ++c) markers[(row * stride + i) * 3 + c] = static_cast<float>(p[c]) + noise(rng);
-    }
-  }
-  std::vector<float> touch;
-  for (uint32_t s = 0; s < sequences; ++s) {
-    const M3 r = random_rotation(rng);
-    touch.insert(touch.end(), r.begin(), r.end());
-    touch.insert(touch.end(), {0.1f * static_cast<float>(s), 0.02f, -0.05f});
-  }
-  const std::vector<float> points = [&] {
-    std::vector<float> p(sequences * 301 * 3);
-    for (auto& x : p) x = noise(rng) * 30.0f;
-    return p;
-  }();
-  std::vector<float> rotations;
-  for (uint32_t s = 0; s < sequences; ++s) {
-    const M3 r = random_rotation(rng);
-    rotations.insert(rotations.end(), r.begin(), r.end());
-  }
-  std::vector<float> basis(1024 * 3);
-  for (auto& x : basis) x = noise(rng) * 40.0f;
-  std::vector<float> results[2][3];
-  Backend* backends[2] = {cpu.get(), vulkan.get()};
-  for (int b = 0; b < 2; ++b) {
-    Backend& backend = *backends[b];
-    auto up = [&](std::span<const float> v) {
-      Tensor t = backend.create_tensor(v.size());
-      backend.write(t, v);
-      return t;
-    };
-    const Tensor m = up(markers), to = up(touch), p = up(points), r = up(rotations), ba = up(basis);
-    Tensor rot = backend.create_tensor(rows * 9), tr = backend.create_tensor(rows * 3), bps = backend.create_tensor(sequences * 1030);
-    backend.object_motion({pieces, rows, sequences, stride}, {&m, &to, &rot, &tr});
-    backend.bps_encode({sequences, 301, 1024, 1030, 3}, {&p, &r, &ba, &bps});
-    int i = 0;
-    for (const Tensor* t : {&rot, &tr, &bps}) {
-      results[b][i].resize(t->size());
-      backend.read(*t, results[b][i++]);
-    }
-  }
-  expect_close(results[1][0], results[0][0], 1e-5f, 1e-5f, "object rotations");
-  expect_close(results[1][1], results[0][1], 1e-5f, 1e-5f, "object translations");
-  expect_close(results[1][2], results[0][2], 1e-6f, 1e-5f, "bps");
-}
 
 }  // namespace
 }  // namespace toho::testing
