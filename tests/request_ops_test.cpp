@@ -1,10 +1,10 @@
-// The runtime's glue ops: Vulkan against cpu on odd shapes, and their known answers (the
-// segment frame puts the start pelvis at the origin facing +z; going back inverts it).
+// The runtime's glue ops on both backends, against their known answers (the segment frame puts
+// the start pelvis at the origin facing +z; going back inverts it). Vulkan against cpu:
+// tests/op_parity_test.cpp.
 #include <cmath>
 #include <random>
 
 #include "runtime/math/motion_math.hpp"
-#include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
 #include "tests/backend_fixture.hpp"
 
@@ -84,26 +84,14 @@ Outputs run(Backend& backend, const Inputs& in, uint32_t goal_stride) {
   return out;
 }
 
-class RequestOpsTest : public VulkanTest {};
+using RequestOpsTest = BackendTest;
 
-TEST_F(RequestOpsTest, VulkanMatchesCpuAndTheFramesRoundTrip) {
-  auto cpu = make_cpu_backend();
-  auto vulkan = make_vulkan_backend(context());
+TEST_P(RequestOpsTest, TheFramesHaveTheirKnownAnswersAndRoundTrip) {
   std::mt19937 rng(12);
   for (uint32_t requests : {1u, 3u, 67u}) {  // 134 segments: more than one workgroup
     const uint32_t goal_stride = 6 * kJoints + 3 + 5;
     const Inputs in = random_inputs(requests, goal_stride, rng);
-    const Outputs a = run(*cpu, in, goal_stride), b = run(*vulkan, in, goal_stride);
-    const std::string at = std::to_string(requests) + " requests: ";
-    expect_close(b.goal_input, a.goal_input, 1e-6f, 1e-6f, at + "goal input");
-    expect_close(b.bps_rotations, a.bps_rotations, 1e-6f, 1e-6f, at + "bps rotations");
-    expect_close(b.x_h, a.x_h, 1e-5f, 1e-5f, at + "x_h");
-    expect_close(b.key_rotations, a.key_rotations, 1e-5f, 1e-5f, at + "key rotations");
-    expect_close(b.key_translations, a.key_translations, 1e-5f, 1e-5f, at + "key translations");
-    expect_close(b.frames, a.frames, 1e-6f, 1e-6f, at + "frames");
-    expect_close(b.rotations, a.rotations, 1e-5f, 1e-5f, at + "back to canonical, rotations");
-    expect_close(b.translations, a.translations, 1e-5f, 1e-5f, at + "back to canonical, translations");
-
+    const Outputs a = run(*backend_, in, goal_stride);
     const uint32_t n = requests;
     for (uint32_t r = 0; r < n; ++r) {
       // object_placement: t_final = t_init + t_off at column 4 of the task row only.
@@ -139,7 +127,10 @@ TEST_F(RequestOpsTest, VulkanMatchesCpuAndTheFramesRoundTrip) {
   }
 }
 
-TEST_F(RequestOpsTest, BadInputsAreNamed) {
+TOHO_BOTH_BACKENDS(RequestOpsTest);
+
+// The validation is shared by both backends: the cpu one's messages are the Vulkan one's.
+TEST(RequestOpsErrors, BadInputsAreNamed) {
   auto cpu = make_cpu_backend();
   const Tensor small = cpu->create_tensor(8);
   Tensor out = cpu->create_tensor(8);
