@@ -1,5 +1,6 @@
-// The motion inbetweener: against the PyTorch golden fixtures (tests/fixtures/, written by
-// python/make_fixtures.py), Vulkan against cpu, and the properties the engine promises.
+// The motion inbetweener on both backends: against the PyTorch golden fixtures (tests/fixtures/,
+// written by python/make_fixtures.py), and the properties the engine promises. Its ops, Vulkan
+// against cpu: tests/op_parity_test.cpp; the whole pipeline: tests/generator_test.cpp.
 #include <cmath>
 #include <random>
 
@@ -243,27 +244,6 @@ TEST_P(InbetweenTest, BadInputsAreNamed) {
 TOHO_BOTH_BACKENDS(InbetweenTest);
 
 using InbetweenVulkanTest = VulkanTest;
-
-TEST_F(InbetweenVulkanTest, MatchesCpuOnRaggedOddShapes) {
-  for (const char* preset : {"demo"}) {
-    ModelManifest m = manifest_preset(preset);
-    m.inr_width = 28;  // not a multiple of 4: the scalar K path
-    m.contact_head = true;
-    const Model model = well_conditioned(init_model(m, 9));
-    auto vulkan = make_vulkan_backend(context());
-    auto cpu = make_cpu_backend();
-    const auto segments = random_segments(5, m.joints, 10);
-    const std::vector<std::vector<float>> taus = {{0.5f}, tau_uniform(33), tau_dense_end(70, 1.05), {1.0f, 0.0f, 0.01f}, tau_uniform(129)};
-    Inbetweener on_vulkan(*vulkan, model), on_cpu(*cpu, model);
-    const MotionFrames a = on_vulkan.synthesize(segments).evaluate(taus);
-    const MotionFrames b = on_cpu.synthesize(segments).evaluate(taus);
-    // Deeper than the tiny fixture model (K = 8: 2^7 π τ phases) and untrained: the two
-    // backends' fp32 sin/cos and summation orders leave up to about 2e-5 in a rotation.
-    expect_close(a.rotations, b.rotations, 5e-5f, 1e-4f, std::string(preset) + " rotations");
-    expect_close(a.translations, b.translations, 1e-5f, 1e-4f, std::string(preset) + " translations");
-    expect_close(a.contacts, b.contacts, 1e-5f, 1e-4f, std::string(preset) + " contacts");
-  }
-}
 
 TEST_F(InbetweenVulkanTest, OneSubmitPerChunk) {
   const Model model = load_model(kFixtures + "tiny_model.safetensors");

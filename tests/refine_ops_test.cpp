@@ -1,13 +1,13 @@
-// Stage 5's ops: refine_pose and attach_object against what they promise (pinned feet above the
-// floor, the palm on the object, the object rigid in the wrist and at its target), on a walking
-// procedural body over ragged pieces; Vulkan against cpu on the same inputs; bad calls named.
+// Stage 5's ops on both backends: refine_pose and attach_object against what they promise (pinned
+// feet above the floor, the palm on the object, the object rigid in the wrist and at its target),
+// on a walking procedural body over ragged pieces (tests/refine_scene.hpp); bad calls named.
+// Vulkan against cpu: tests/op_parity_test.cpp.
 #include <algorithm>
 #include <cmath>
 #include <random>
 
 #include "runtime/ops/refine/refine_math.hpp"
 #include "tests/backend_fixture.hpp"
-#include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
 #include "tests/refine_scene.hpp"
 #include "toho/body_rig.hpp"
@@ -197,22 +197,6 @@ TEST_P(RefineOpsTest, BadCallsAreNamed) {
 }
 
 TOHO_BOTH_BACKENDS(RefineOpsTest);
-
-// The kernels against their cpu twins on the same inputs.
-class RefineParityTest : public VulkanTest {};
-
-TEST_F(RefineParityTest, VulkanMatchesCpu) {
-  const RefineScene s = make_refine_scene(kShape);
-  auto cpu = make_cpu_backend();
-  auto vulkan = make_vulkan_backend(context());
-  const Refined a = refine(*cpu, s), b = refine(*vulkan, s);
-  expect_close(b.plan, a.plan, 1e-5f, 1e-5f, "plan");
-  expect_close(b.summary, a.summary, 1e-4f, 1e-4f, "summary");
-  expect_close(b.rotations, a.rotations, 1e-4f, 1e-4f, "rotations");
-  expect_close(b.translations, a.translations, 1e-5f, 1e-5f, "translations");
-  expect_close(b.object_rotations, a.object_rotations, 1e-4f, 1e-4f, "object rotations");
-  expect_close(b.object_translations, a.object_translations, 1e-4f, 1e-4f, "object translations");
-}
 
 }  // namespace
 }  // namespace toho::testing
