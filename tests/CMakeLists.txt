@@ -15,7 +15,7 @@ toho_test(engine_test range_allocator_test.cpp hazard_tracker_test.cpp device_se
   host_buffer_pool_test.cpp)
 toho_test(vulkan_engine_test context_test.cpp external_context_test.cpp buffer_arena_test.cpp command_stream_test.cpp
   op_buffers_test.cpp validation_capture_test.cpp)
-toho_test(linear_test linear_parity_test.cpp cpu_backend_test.cpp linear_errors_test.cpp)
+toho_test(linear_test linear_plan_test.cpp cpu_backend_test.cpp linear_errors_test.cpp)
 toho_test(weights_test weights_format_test.cpp weights_hostile_test.cpp)
 toho_test(tau_test tau_schedule_test.cpp)
 toho_test(philox_test philox_test.cpp)
@@ -30,6 +30,8 @@ toho_test(object_test object_test.cpp)
 target_compile_definitions(object_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 toho_test(object_ops_test object_ops_test.cpp)
 toho_test(refine_ops_test refine_ops_test.cpp)
+# Every op of toho::Backend, cpu against Vulkan, over one table of cases (tests/op_parity_test.cpp).
+toho_test(op_parity_test op_parity_test.cpp)
 toho_test(request_ops_test request_ops_test.cpp)
 toho_test(generator_test generator_test.cpp)
 target_compile_definitions(generator_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
