@@ -58,7 +58,7 @@ inline std::string host_cpu() {
   }
   const char* widest = flags.find(" avx512f ") != std::string::npos ? "AVX-512"
                        : flags.find(" avx2 ") != std::string::npos  ? "AVX2"
-                                                                     : "no AVX2";
+                                                                    : "no AVX2";
   return name + " (" + widest + ")";
 }
 

@@ -93,13 +93,14 @@ int main(int argc, char** argv) {
       if (context) out["device"] = context->caps().name;
       const toho::BodyRig rig(*backend, body);
       for (const auto& target : targets) {
-        if (target != "markers" && target != "mesh") throw toho::Error("body_bench: unknown target '" + target + "' (markers, mesh)");
+        if (target != "markers" && target != "mesh")
+          throw toho::Error("body_bench: unknown target '" + target + "' (markers, mesh)");
         const bool mesh = target == "mesh";
         const uint32_t vertices = mesh ? body.vertex_count : rig.marker_count();
         for (uint32_t batch : batches) {
           for (uint32_t frames : frame_counts) {
-            const uint32_t per_chunk =
-                sequences_per_chunk(std::min<uint64_t>(backend->max_op_tensor_bytes(), 64ull << 20), frames, vertices, batch);
+            const uint32_t per_chunk = sequences_per_chunk(
+                std::min<uint64_t>(backend->max_op_tensor_bytes(), 64ull << 20), frames, vertices, batch);
             std::mt19937 rng(batch * 131 + frames);
             std::uniform_real_distribution<float> u(-1.0f, 1.0f);
             const uint32_t rows = per_chunk * frames;
@@ -139,8 +140,8 @@ int main(int argc, char** argv) {
                                       {"seconds", best},
                                       {"frames_per_second", n / best},
                                       {"vertices_per_second", n * vertices / best}});
-            std::cerr << "body_bench: " << name << " " << target << " B=" << batch << " T=" << frames << " "
-                      << n / best << " frames/s\n";
+            std::cerr << "body_bench: " << name << " " << target << " B=" << batch << " T=" << frames << " " << n / best
+                      << " frames/s\n";
           }
         }
       }

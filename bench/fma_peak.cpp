@@ -17,7 +17,8 @@ PeakProbe measure_fma_peak(Context& context, int repeats) {
   struct Push {
     uint32_t iterations, invocations;
   } push{4096, kWorkgroup * 512};
-  const auto& pipeline = device.pipelines().get(kernels::fma_peak_probe, {1, sizeof(Push)}, {{{0, kWorkgroup}, {1, kChains}}});
+  const auto& pipeline =
+      device.pipelines().get(kernels::fma_peak_probe, {1, sizeof(Push)}, {{{0, kWorkgroup}, {1, kChains}}});
   const auto sink = device.tensor_arena()->allocate(uint64_t{push.invocations} * 16);
   engine::CommandStream stream(device);
   const engine::BufferBinding binding{sink, true};

@@ -66,12 +66,14 @@ int main(int argc, char** argv) {
         throw toho::Error("generator_bench: unknown option '" + arg + "'");
       }
     }
-    if (model_path.empty()) throw toho::Error("generator_bench: --model FILE is required (toho init-weights makes one)");
+    if (model_path.empty())
+      throw toho::Error("generator_bench: --model FILE is required (toho init-weights makes one)");
     const toho::Model model = toho::load_model(model_path);
     const auto object = std::make_shared<const toho::ObjectShape>(toho::builtin_object("mug"));
     std::unique_ptr<toho::Context> context;
     nlohmann::json out;
-    out["model"] = {{"file", model_path}, {"inr_width", model.manifest.inr_width}, {"hyper_hidden", model.manifest.hyper_hidden}};
+    out["model"] = {
+        {"file", model_path}, {"inr_width", model.manifest.inr_width}, {"hyper_hidden", model.manifest.hyper_hidden}};
     out["frames_per_segment"] = frames;
     out["cpu"] = toho::bench::host_cpu();
     for (const auto& name : backends) {
@@ -122,8 +124,8 @@ int main(int argc, char** argv) {
                                     {"read_back_and_output", split.output_seconds},
                                     {"total", split.seconds}}}});
         std::cerr << "generator_bench: " << name << " N=" << n << " " << n / best << " requests/s, "
-                  << static_cast<double>(output_frames) / best << " frames/s, refinement +" << 100.0 * (best / best_raw - 1.0)
-                  << "%\n";
+                  << static_cast<double>(output_frames) / best << " frames/s, refinement +"
+                  << 100.0 * (best / best_raw - 1.0) << "%\n";
       }
     }
     std::cout << out.dump(2) << "\n";

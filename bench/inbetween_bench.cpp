@@ -69,13 +69,14 @@ int main(int argc, char** argv) {
         throw toho::Error("inbetween_bench: unknown option '" + arg + "'");
       }
     }
-    if (model_path.empty()) throw toho::Error("inbetween_bench: --model FILE is required (toho init-weights makes one)");
+    if (model_path.empty())
+      throw toho::Error("inbetween_bench: --model FILE is required (toho init-weights makes one)");
     const toho::Model model = toho::load_model(model_path);
     const toho::ModelManifest& m = model.manifest;
     std::unique_ptr<toho::Context> context;
     nlohmann::json out;
-    out["model"] = {{"file", model_path}, {"width", m.inr_width}, {"layers", m.inr_layers}, {"rank", m.fmm_rank},
-                    {"hyper_hidden", m.hyper_hidden}, {"connector_size", m.connector_size()}};
+    out["model"] = {{"file", model_path}, {"width", m.inr_width},           {"layers", m.inr_layers},
+                    {"rank", m.fmm_rank}, {"hyper_hidden", m.hyper_hidden}, {"connector_size", m.connector_size()}};
     for (const auto& name : backends) {
       const std::unique_ptr<toho::Backend> backend = toho::bench::make_backend(name, context, "inbetween_bench");
       if (context) out["device"] = context->caps().name;
@@ -90,8 +91,8 @@ int main(int argc, char** argv) {
             toho::InbetweenProfile profile;
             const auto start = std::chrono::steady_clock::now();
             const toho::Motion motion = inbetweener.synthesize(segments, &profile);
-            motion.evaluate(taus, toho::Motion::kDefaultChunkFrames,
-                            [](uint64_t, uint64_t, auto, auto, auto) {}, &profile);
+            motion.evaluate(
+                taus, toho::Motion::kDefaultChunkFrames, [](uint64_t, uint64_t, auto, auto, auto) {}, &profile);
             const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             if (r == 0) continue;
             best_total = std::min(best_total, total);
@@ -116,7 +117,8 @@ int main(int argc, char** argv) {
               {"inr_gflops", n * inr_flops_per_frame(m) / best.inr_seconds * 1e-9},
               {"hypernetwork_gflops", b * hypernetwork_flops_per_sequence(m) / best.hypernetwork_seconds * 1e-9},
           });
-          std::cerr << "inbetween_bench: " << name << " B=" << b << " T=" << t << " " << n / best_total << " frames/s\n";
+          std::cerr << "inbetween_bench: " << name << " B=" << b << " T=" << t << " " << n / best_total
+                    << " frames/s\n";
         }
       }
     }

@@ -13,17 +13,17 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <cstdio>
-#include <sstream>
 #include <chrono>
+#include <cstdio>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "bench/fma_peak.hpp"
 #include "cli/device_json.hpp"
-#include "runtime/ops/linear/linear_check.hpp"
 #include "runtime/backends/vulkan/vulkan_backend.hpp"
+#include "runtime/ops/linear/linear_check.hpp"
 #include "toho/toho.hpp"
 
 using toho::LinearParams;
@@ -71,10 +71,11 @@ double time_backend(toho::Backend& backend, const LinearParams& params, int repe
   backend.write(w, inputs.weight);
   backend.write(b, inputs.bias);
   toho::LinearOperands ops{&x, &w, &b, nullptr, &y};
-  return best_seconds(repeats, [&] {
-           for (int i = 0; i < ops_per_submit; ++i) backend.linear(params, ops);
-           backend.finish();
-         }) /
+  return best_seconds(repeats,
+                      [&] {
+                        for (int i = 0; i < ops_per_submit; ++i) backend.linear(params, ops);
+                        backend.finish();
+                      }) /
          ops_per_submit;
 }
 
@@ -144,8 +145,9 @@ int main(int argc, char** argv) {
         toho::runtime::VulkanBackend vulkan(*context, {variant});
         const int ops_per_submit = variant == toho::LinearVariant::register_tile ? 4 : 1;
         entry["vulkan_" + toho::to_string(variant)] =
-            figure(flops, time_backend(vulkan, shape.params, variant == toho::LinearVariant::register_tile ? repeats : 1,
-                                       ops_per_submit),
+            figure(flops,
+                   time_backend(vulkan, shape.params, variant == toho::LinearVariant::register_tile ? repeats : 1,
+                                ops_per_submit),
                    peak.gflops, eigen_gflops);
       }
       out["shapes"][shape.name] = entry;

@@ -18,6 +18,7 @@
 // round(3.15 * F) + 1 frames per segment; "random" is 96 uniformly random τ per segment.
 // --keyframes-out writes the evaluate keyframes for python/bench_upsample.py (PyTorch, the same
 // motions); bench/compare_upsample.sh runs both in one go.
+#include <unistd.h>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -25,7 +26,6 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "bench/bench_args.hpp"
@@ -207,7 +207,8 @@ int main(int argc, char** argv) {
             std::sort(again[i].manipulation.tau.begin(), again[i].manipulation.tau.end());
           }
           const uint64_t per_motion = frames / n;
-          const size_t group = static_cast<size_t>(std::max<uint64_t>(1, group_frames / std::max<uint64_t>(per_motion, 1)));
+          const size_t group =
+              static_cast<size_t>(std::max<uint64_t>(1, group_frames / std::max<uint64_t>(per_motion, 1)));
           double end_to_end = 1e30;
           uint64_t written = 0;
           for (int r = 0; r < repeats; ++r) {
@@ -243,8 +244,9 @@ int main(int argc, char** argv) {
                                 {"end_to_end_seconds", end_to_end},
                                 {"end_to_end_frames_per_second", static_cast<double>(written) / end_to_end}};
           std::cerr << "upsample_bench: " << device << " " << n << " motions " << row["schedule"].get<std::string>()
-                    << ": evaluate " << static_cast<uint64_t>(static_cast<double>(frames) / evaluate) << " frames/s, end to end "
-                    << static_cast<uint64_t>(static_cast<double>(written) / end_to_end) << " frames/s\n";
+                    << ": evaluate " << static_cast<uint64_t>(static_cast<double>(frames) / evaluate)
+                    << " frames/s, end to end " << static_cast<uint64_t>(static_cast<double>(written) / end_to_end)
+                    << " frames/s\n";
           out["results"].push_back(row);
         }
       }

@@ -10,7 +10,7 @@ namespace toho::cli {
 struct ChosenBackend {
   std::unique_ptr<Context> context;  // null for the cpu backend
   std::unique_ptr<Backend> backend;
-  std::string note;                  // which one and why, for the command's log
+  std::string note;  // which one and why, for the command's log
 };
 
 // --backend's value checked: vulkan, cpu or auto; else a UsageError naming `flag`.

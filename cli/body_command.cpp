@@ -59,7 +59,8 @@ std::string obj_text(const BodyModel& body, std::span<const float> vertices) {
     out << "v " << vertices[3 * v] << " " << vertices[3 * v + 1] << " " << vertices[3 * v + 2] << "\n";
   }
   for (uint32_t t = 0; t < body.triangle_count(); ++t) {
-    out << "f " << body.faces[3 * t] + 1 << " " << body.faces[3 * t + 1] + 1 << " " << body.faces[3 * t + 2] + 1 << "\n";
+    out << "f " << body.faces[3 * t] + 1 << " " << body.faces[3 * t + 1] + 1 << " " << body.faces[3 * t + 2] + 1
+        << "\n";
   }
   return out.str();
 }

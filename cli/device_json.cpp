@@ -5,7 +5,8 @@ namespace toho::cli {
 nlohmann::json device_json(const DeviceCaps& caps) {
   nlohmann::json heaps = nlohmann::json::array();
   for (const auto& heap : caps.heaps) {
-    heaps.push_back({{"size_bytes", heap.size_bytes}, {"device_local", heap.device_local}, {"host_visible", heap.host_visible}});
+    heaps.push_back(
+        {{"size_bytes", heap.size_bytes}, {"device_local", heap.device_local}, {"host_visible", heap.host_visible}});
   }
   return {
       {"name", caps.name},

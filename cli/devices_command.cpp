@@ -61,8 +61,8 @@ int devices_command(const std::vector<std::string>& args) {
               << ", unified memory " << yes_no(d.unified_memory) << "\n";
     for (size_t h = 0; h < d.heaps.size(); ++h) {
       std::cout << "     heap " << h << ": " << mebibytes(d.heaps[h].size_bytes)
-                << (d.heaps[h].device_local ? ", device-local" : "") << (d.heaps[h].host_visible ? ", host-visible" : "")
-                << "\n";
+                << (d.heaps[h].device_local ? ", device-local" : "")
+                << (d.heaps[h].host_visible ? ", host-visible" : "") << "\n";
     }
   }
   std::cout << "picked: " << picked << " (" << devices[picked].name << ")"

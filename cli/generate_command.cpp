@@ -34,7 +34,8 @@ const char* const kGenerateHelp =
     "  --model FILE          toho-weights model (default: the embedded default model; toho info --default)\n"
     "  --body FILE.npz       a SMPL-X model file (default: the procedural body); --gender names it in the npz\n"
     "  --task NAME           one of the model's tasks (default: the first)\n"
-    "  --object NAME|FILE    a built-in object (mug, bottle, box, bowl, ball, crate) or an .obj/.ply mesh or point cloud\n"
+    "  --object NAME|FILE    a built-in object (mug, bottle, box, bowl, ball, crate) or an .obj/.ply mesh or point "
+    "cloud\n"
     "  --object-scale S      multiplies every coordinate of the object (default 1; e.g. 0.001 for a mesh in mm)\n"
     "  --object-pose X,Y,Z[,RX,RY,RZ]  initial object translation (m) and axis-angle rotation (rad)\n"
     "                        (default -0.15,0.92,1.6: on a table 0.87 m high ahead, a little to the right)\n"
@@ -48,7 +49,8 @@ const char* const kGenerateHelp =
     "  --fps F               frame rate for --frames, --duration and the exports (default 30)\n"
     "  --duration S[,T]      seconds of the approach [and manipulation] (default 3.15 each: the\n"
     "                        default model's training segments, 64 frames at 20 fps; 96 frames at 30 fps)\n"
-    "  --tau SPEC[;SPEC]     τ schedules (uniform:N, dense-start:N:Q, dense-end:N:Q, speed:S@N, curve:..., list:..., duration:S@F)\n"
+    "  --tau SPEC[;SPEC]     τ schedules (uniform:N, dense-start:N:Q, dense-end:N:Q, speed:S@N, curve:..., list:..., "
+    "duration:S@F)\n"
     "  --seed N              latent seed (default 0)\n"
     "  --temperature T       scales the latents (default 1)\n"
     "  --refine on|off       stage 5 (default on): feet planted and above the floor, the hand on the object and\n"
@@ -177,10 +179,14 @@ Flags parse_flags(const std::vector<std::string>& args) {
       f.glb = f.npz = f.json = false;
       std::stringstream stream(r.value());
       for (std::string item; std::getline(stream, item, ',');) {
-        if (item == "glb") f.glb = true;
-        else if (item == "npz") f.npz = true;
-        else if (item == "json") f.json = true;
-        else throw UsageError(flag + ": unknown format '" + item + "' (glb, npz, json)");
+        if (item == "glb")
+          f.glb = true;
+        else if (item == "npz")
+          f.npz = true;
+        else if (item == "json")
+          f.json = true;
+        else
+          throw UsageError(flag + ": unknown format '" + item + "' (glb, npz, json)");
       }
     } else if (r.is("--name")) {
       f.name_template = r.value();
@@ -188,7 +194,8 @@ Flags parse_flags(const std::vector<std::string>& args) {
       const auto [k, n] = split_two(r.value(), '/');
       f.shard = parse_count(k, flag, kMaxRequestId);
       f.shards = parse_count(n, flag, kMaxRequestId);
-      if (f.shards == 0 || f.shard >= f.shards) throw UsageError(flag + " K/N needs 0 <= K < N, not '" + k + "/" + n + "'");
+      if (f.shards == 0 || f.shard >= f.shards)
+        throw UsageError(flag + " K/N needs 0 <= K < N, not '" + k + "/" + n + "'");
     } else if (r.is("--resume")) {
       f.resume = true;
     } else if (r.is("--force")) {
@@ -299,9 +306,10 @@ int generate_command(const std::vector<std::string>& args) {
   options.refine = f.refine;
   const bool progress = log && ::isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
-  nlohmann::json summary = {{"model", {{"name", model_info.name}, {"embedded", model_info.embedded}, {"provenance", model_info.provenance}}},
-                            {"backend", backend->name()},
-                            {"outputs", nlohmann::json::array()}};
+  nlohmann::json summary = {
+      {"model", {{"name", model_info.name}, {"embedded", model_info.embedded}, {"provenance", model_info.provenance}}},
+      {"backend", backend->name()},
+      {"outputs", nlohmann::json::array()}};
   if (f.resume) summary["skipped"] = skipped;
   // Kept for the --json summary only: a long run without it holds no per-request record.
   std::vector<nlohmann::json> entries(f.json_summary ? requests.size() : 0);
@@ -314,8 +322,8 @@ int generate_command(const std::vector<std::string>& args) {
     const auto request_start = std::chrono::steady_clock::now();
     const CliRequest& r = requests[i];
     const GenerateRequest& q = batch[i];
-    nlohmann::json entry = {{"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"where", r.where},
-                            {"frames", g.frames}};
+    nlohmann::json entry = {
+        {"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"where", r.where}, {"frames", g.frames}};
     if (g.refinement) entry["refinement"] = exports::refinement_json(*g.refinement);
     for (const auto& w : g.warnings) {
       entry["warnings"].push_back(w);
@@ -324,8 +332,8 @@ int generate_command(const std::vector<std::string>& args) {
     std::vector<std::filesystem::path> paths;
     try {
       if (!g.error.empty()) throw Error(g.error);
-      const MotionExportInput input{&g, &body, q.betas, q.object.get(), r.name, model_info, r.support,
-                                    {&q, r.understood}};
+      const MotionExportInput input{&g,     &body,      q.betas,   q.object.get(),
+                                    r.name, model_info, r.support, {&q, r.understood}};
       for (const auto& ext : formats) {
         const auto path = std::filesystem::path(f.out) / (r.name + "." + ext);
         if (ext == "glb") write_glb(path, input);

@@ -40,8 +40,9 @@ std::shared_ptr<const ObjectShape> object_for(const std::string& source, float s
 template <typename T, size_t N>
 void read_array(const json& value, const std::string& where, std::array<T, N>& out, size_t min_count = N) {
   if (!value.is_array() || value.size() < min_count || value.size() > N) {
-    throw UsageError(where + " must be a list of " + (min_count == N ? std::to_string(N) : "up to " + std::to_string(N)) +
-                     " numbers, not " + weights::json_excerpt(value));
+    throw UsageError(where + " must be a list of " +
+                     (min_count == N ? std::to_string(N) : "up to " + std::to_string(N)) + " numbers, not " +
+                     weights::json_excerpt(value));
   }
   for (size_t i = 0; i < value.size(); ++i) {
     if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
@@ -120,7 +121,9 @@ std::vector<float> parse_floats(const std::string& text, const std::string& flag
     values.push_back(v);
   }
   if (values.size() < min_count || values.size() > max_count) {
-    throw UsageError(flag + " takes " + (min_count == max_count ? std::to_string(min_count) : std::to_string(min_count) + " to " + std::to_string(max_count)) +
+    throw UsageError(flag + " takes " +
+                     (min_count == max_count ? std::to_string(min_count)
+                                             : std::to_string(min_count) + " to " + std::to_string(max_count)) +
                      " comma-separated numbers, not '" + text + "'");
   }
   return values;
@@ -194,21 +197,24 @@ void load_start_pose(const std::string& spec, RequestDefaults& settings) {
     if (!in) throw Error(path + ": cannot open the start pose file");
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const json j = weights::parse_bounded_json(text, path);
-    if (j.contains("translation")) read_array(j["translation"], path + ": 'translation'", settings.start_translation.emplace());
+    if (j.contains("translation"))
+      read_array(j["translation"], path + ": 'translation'", settings.start_translation.emplace());
     if (j.contains("pose_6d")) {
       std::array<float, 330> six{};
       read_array(j["pose_6d"], path + ": 'pose_6d'", six);
       pose_6d.assign(six.begin(), six.end());
       return;
     }
-    if (!j.contains("pose_axis_angle")) throw Error(path + ": needs 'pose_axis_angle' (165 numbers) or 'pose_6d' (330)");
+    if (!j.contains("pose_axis_angle"))
+      throw Error(path + ": needs 'pose_axis_angle' (165 numbers) or 'pose_6d' (330)");
     std::array<float, 165> aa{};
     read_array(j["pose_axis_angle"], path + ": 'pose_axis_angle'", aa);
     axis_angle.assign(aa.begin(), aa.end());
   }
   pose_6d.clear();
   for (size_t jnt = 0; jnt < 55; ++jnt) {
-    const auto r6 = rot6d_from_rotation(rotation_from_axis_angle({axis_angle[3 * jnt], axis_angle[3 * jnt + 1], axis_angle[3 * jnt + 2]}));
+    const auto r6 = rot6d_from_rotation(
+        rotation_from_axis_angle({axis_angle[3 * jnt], axis_angle[3 * jnt + 1], axis_angle[3 * jnt + 2]}));
     for (size_t i = 0; i < 6; ++i) {
       if (!std::isfinite(r6[i])) throw Error(path + ": the pose of joint " + std::to_string(jnt) + " is not finite");
       pose_6d.push_back(r6[i]);
@@ -248,7 +254,8 @@ std::array<float, 3> GroundContact::translation(const std::array<float, kBodySha
   d.backend->rot6d_to_matrix({kBodyJoints}, {&rot6d, &rotations});
   const BodyShapes shapes = d.rig.shape(d.upload(betas), 1, true);
   const std::vector<FramePiece> pieces = {{0, 0, 1}};
-  const BodyFrames frames = d.rig.pose(shapes, pieces, 1, rotations, d.upload(std::vector<float>(3, 0.0f)), {false, true});
+  const BodyFrames frames =
+      d.rig.pose(shapes, pieces, 1, rotations, d.upload(std::vector<float>(3, 0.0f)), {false, true});
   std::vector<float> vertices(frames.mesh.size());
   d.backend->read(frames.mesh, vertices);
   float lowest = vertices.at(1);
@@ -265,12 +272,14 @@ void apply_name_template(const std::string& name_template, std::vector<CliReques
     std::string name;
     for (size_t i = 0; i < name_template.size(); ++i) {
       if (name_template[i] != '{') {
-        if (name_template[i] == '}') throw UsageError("toho generate: --name '" + name_template + "': a '}' without '{'");
+        if (name_template[i] == '}')
+          throw UsageError("toho generate: --name '" + name_template + "': a '}' without '{'");
         name += name_template[i];
         continue;
       }
       const size_t close = name_template.find('}', i);
-      if (close == std::string::npos) throw UsageError("toho generate: --name '" + name_template + "': a '{' without '}'");
+      if (close == std::string::npos)
+        throw UsageError("toho generate: --name '" + name_template + "': a '{' without '}'");
       const std::string field = name_template.substr(i + 1, close - i - 1);
       if (field == "id") {
         name += std::to_string(r.id);
@@ -349,7 +358,8 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           return value.get<std::string>();
         };
         auto number_of = [&] {
-          if (!value.is_number() || !std::isfinite(value.get<double>())) throw UsageError(at + " must be a finite number");
+          if (!value.is_number() || !std::isfinite(value.get<double>()))
+            throw UsageError(at + " must be a finite number");
           return value.get<double>();
         };
         if (key == "task") {
@@ -363,7 +373,8 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           s.object_scale = value.get<float>();
         } else if (key == "support") {
           const std::string mode = text();
-          if (mode != "auto" && mode != "none") throw UsageError(at + " must be \"auto\" or \"none\", not " + weights::json_excerpt(value));
+          if (mode != "auto" && mode != "none")
+            throw UsageError(at + " must be \"auto\" or \"none\", not " + weights::json_excerpt(value));
           s.support = mode == "auto";
         } else if (key == "object_translation") {
           read_array(value, at, s.object_translation);
@@ -406,7 +417,8 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
           const json both = value.is_array() ? value : json::array({value, value});
           if (both.size() != 2) throw UsageError(at + " must be a frame count or a list of two");
           for (int k = 0; k < 2; ++k) {
-            if (!both[k].is_number_unsigned() || both[k].get<uint64_t>() == 0 || both[k].get<uint64_t>() > max_tau_frames) {
+            if (!both[k].is_number_unsigned() || both[k].get<uint64_t>() == 0 ||
+                both[k].get<uint64_t>() > max_tau_frames) {
               throw UsageError(at + " must hold frame counts in [1, " + std::to_string(max_tau_frames) + "], not " +
                                weights::json_excerpt(value));
             }

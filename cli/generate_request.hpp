@@ -19,12 +19,12 @@ inline constexpr const char* kRequestKeys =
 
 struct CliRequest {
   GenerateRequest request;
-  uint64_t id = 0;         // RequestDefaults::id, resolved
+  uint64_t id = 0;  // RequestDefaults::id, resolved
   uint32_t variation = 0;
-  std::string name;        // output file stem
-  double fps = 30.0;       // the npz's mocap_frame_rate
-  std::string understood;  // the request as understood, as JSON
-  std::string where;       // the input it came from: "FILE:LINE" or "the command line"
+  std::string name;                   // output file stem
+  double fps = 30.0;                  // the npz's mocap_frame_rate
+  std::string understood;             // the request as understood, as JSON
+  std::string where;                  // the input it came from: "FILE:LINE" or "the command line"
   std::optional<SupportBox> support;  // the exported scene's box under the object (--support auto)
 };
 
@@ -36,16 +36,16 @@ std::vector<float> start_pose_preset(const std::string& name);
 // match the procedural training data (docs/TRAINING.md): the human stands at the origin,
 // arms down, facing +z, feet on the ground (y = 0); the object is on a table ahead.
 struct RequestDefaults {
-  std::string task;  // empty: the model's first task
+  std::string task;            // empty: the model's first task
   std::string object = "mug";  // a built-in name or a mesh path
   float object_scale = 1.0f;   // ObjectLoadOptions::scale: multiplies every coordinate of the object
-  // The mug's centre on a table 0.87 m high (as the training data's tables), 1.6 m ahead of the start (+z), 0.15 m to the body's right (-x),
-  // just off the straight path.
+  // The mug's centre on a table 0.87 m high (as the training data's tables), 1.6 m ahead of the start (+z), 0.15 m to
+  // the body's right (-x), just off the straight path.
   std::array<float, 3> object_translation{-0.15f, 0.92f, 1.60f};
   AxisAngle object_axis_angle{};
   bool support = true;  // --support auto: a box under an object that starts above the floor
   std::array<float, kBodyShapes> betas{};
-  std::string start_pose_source = "stand";  // a preset name or the file the pose came from
+  std::string start_pose_source = "stand";                     // a preset name or the file the pose came from
   std::vector<float> start_pose = start_pose_preset("stand");  // 55 x 6
   // SMPL-X transl; none: x = z = 0 and y standing the posed body on the ground (its lowest
   // vertex at y = 0, for the request's body, betas and start pose; ground_translation).

@@ -64,9 +64,9 @@ int object_command(const std::vector<std::string>& args) {
     npz.commit();
   }
   if (json) {
-    nlohmann::json out = {{"object", shape.name},         {"vertices", shape.vertex_count()},
-                          {"triangles", shape.triangle_count()}, {"points", shape.point_count()},
-                          {"radius", shape.radius},       {"warnings", shape.warnings}};
+    nlohmann::json out = {
+        {"object", shape.name},          {"vertices", shape.vertex_count()}, {"triangles", shape.triangle_count()},
+        {"points", shape.point_count()}, {"radius", shape.radius},           {"warnings", shape.warnings}};
     if (!npz_path.empty()) out["npz"] = npz_path;
     std::cout << out.dump(2) << "\n";
     return 0;

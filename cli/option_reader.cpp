@@ -33,7 +33,8 @@ const std::string& OptionReader::value() {
 
 bool OptionReader::on_off() {
   const std::string& mode = value();
-  if (mode != "on" && mode != "off") throw UsageError(command_ + ": " + arg() + " must be on or off, not '" + mode + "'");
+  if (mode != "on" && mode != "off")
+    throw UsageError(command_ + ": " + arg() + " must be on or off, not '" + mode + "'");
   return mode == "on";
 }
 

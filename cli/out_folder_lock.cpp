@@ -26,8 +26,8 @@ int take(const std::filesystem::path& path, int operation, const std::string& wh
     std::ifstream in(path);
     std::string holder;
     std::getline(in, holder);
-    throw Error(folder + " is in use by another toho generate (" + (holder.empty() ? "a run over it" : holder) +
-                "); " + what + " cannot run beside it: wait for it, or give another --out");
+    throw Error(folder + " is in use by another toho generate (" + (holder.empty() ? "a run over it" : holder) + "); " +
+                what + " cannot run beside it: wait for it, or give another --out");
   }
   return fd;
 }
@@ -45,7 +45,8 @@ void release(int fd, const std::filesystem::path& path, bool remove) {
 OutFolderLock::OutFolderLock(const std::filesystem::path& folder, uint64_t shard, uint64_t shards) {
   const std::string name = folder.string();
   const bool sharded = shards > 1;
-  const std::string what = sharded ? "shard " + std::to_string(shard) + "/" + std::to_string(shards) : "a run over all requests";
+  const std::string what =
+      sharded ? "shard " + std::to_string(shard) + "/" + std::to_string(shards) : "a run over all requests";
   folder_.path = folder / ".toho.lock";
   folder_.fd = take(folder_.path, sharded ? LOCK_SH : LOCK_EX, what, name);
   std::ostringstream holder;

@@ -34,7 +34,8 @@ std::string file_sha256(const std::filesystem::path& path) {
   return out;
 }
 
-RunManifest::RunManifest(std::filesystem::path folder) : folder_(std::move(folder)), path_(folder_ / "manifest.jsonl") {}
+RunManifest::RunManifest(std::filesystem::path folder)
+    : folder_(std::move(folder)), path_(folder_ / "manifest.jsonl") {}
 
 void RunManifest::append(const nlohmann::json& entry) const {
   const std::string line = entry.dump() + "\n";

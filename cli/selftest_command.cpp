@@ -21,7 +21,8 @@ std::vector<LinearVariant> parse_variants(const std::string& value) {
   if (value == "register_tile") return {LinearVariant::register_tile};
   if (value == "shared_tile") return {LinearVariant::shared_tile};
   if (value == "all") return {LinearVariant::register_tile, LinearVariant::shared_tile};
-  throw UsageError("toho selftest: --variant must be automatic, register_tile, shared_tile or all, not '" + value + "'");
+  throw UsageError("toho selftest: --variant must be automatic, register_tile, shared_tile or all, not '" + value +
+                   "'");
 }
 
 }  // namespace

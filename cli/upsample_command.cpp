@@ -4,17 +4,17 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <optional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "cli/backend_choice.hpp"
 #include "cli/commands.hpp"
 #include "cli/generate_request.hpp"
 #include "cli/option_reader.hpp"
-#include "weights_format/bounded_json.hpp"
 #include "toho/toho.hpp"
+#include "weights_format/bounded_json.hpp"
 
 namespace toho::cli {
 
@@ -114,7 +114,8 @@ SceneObject scene_object(const Flags& f, const nlohmann::json& request) {
     o.source = f.object;
   }
   if (o.source.empty()) {
-    throw UsageError("toho upsample: " + f.input + " does not name its object (no source_request): pass --object NAME|FILE");
+    throw UsageError("toho upsample: " + f.input +
+                     " does not name its object (no source_request): pass --object NAME|FILE");
   }
   try {
     o.shape = load_object_source(o.source, o.scale);
@@ -135,8 +136,9 @@ int upsample_command(const std::vector<std::string>& args) {
   const std::string model_name = f.model.empty() ? std::string(default_model_name()) : f.model;
   if (fingerprint != source.model_fingerprint) {
     throw UsageError("toho upsample: " + f.input + " was made by the model '" + source.model_name + "' (fingerprint " +
-                     source.model_fingerprint + "), not by " + (f.model.empty() ? "the embedded default model '" : "'") +
-                     model_name + "' (" + fingerprint + "): pass --model with the file that made it");
+                     source.model_fingerprint + "), not by " +
+                     (f.model.empty() ? "the embedded default model '" : "'") + model_name + "' (" + fingerprint +
+                     "): pass --model with the file that made it");
   }
   BodyModel loaded;
   if (!f.body.empty()) {
@@ -188,11 +190,13 @@ int upsample_command(const std::vector<std::string>& args) {
   std::optional<SupportBox> support;
   if (object.support) support = support_under(*object.shape, q.object_rotation, q.object_translation);
   const std::string stem = std::filesystem::path(f.input).stem().string();
-  const MotionExportInput input{&g,     &body, q.betas, object.shape.get(), stem,
-                                {model_name, f.model.empty(), model.manifest.provenance, fingerprint},
+  const MotionExportInput input{&g,      &body,
+                                q.betas, object.shape.get(),
+                                stem,    {model_name, f.model.empty(), model.manifest.provenance, fingerprint},
                                 support, {&q, source.request_json}};
-  nlohmann::json summary = {{"input", f.input}, {"frames_before", source.frames}, {"frames", g.frames},
-                            {"backend", chosen.backend->name()}, {"seconds", stats.seconds}, {"files", nlohmann::json::array()}};
+  nlohmann::json summary = {{"input", f.input},         {"frames_before", source.frames},
+                            {"frames", g.frames},       {"backend", chosen.backend->name()},
+                            {"seconds", stats.seconds}, {"files", nlohmann::json::array()}};
   for (const auto& w : g.warnings) {
     summary["warnings"].push_back(w);
     if (log) std::cerr << "toho upsample: warning: " << w << "\n";

@@ -132,7 +132,8 @@ int info_command(const std::vector<std::string>& args) {
   std::cout << shown << ": " << bytes << " bytes, " << model.tensors.size() << " tensors, " << total << " parameters\n"
             << "provenance: " << model.manifest.provenance << "\n"
             << "envelope: " << envelope_line(model.manifest.envelope) << "\n"
-            << "manifest:\n" << nlohmann::json::parse(model.manifest.to_json()).dump(2) << "\n"
+            << "manifest:\n"
+            << nlohmann::json::parse(model.manifest.to_json()).dump(2) << "\n"
             << "networks:\n";
   for (const auto& s : sizes) {
     std::cout << "  " << s.network << ": " << s.parameters << " parameters in " << s.tensors << " tensors\n";

@@ -28,7 +28,7 @@ struct ArenaConfig {
   bool host_visible = false;
   VkBufferUsageFlags usage = 0;
   uint64_t block_bytes = 64ull << 20;
-  uint64_t alignment = 16;  // a power of two >= minStorageBufferOffsetAlignment
+  uint64_t alignment = 16;            // a power of two >= minStorageBufferOffsetAlignment
   uint64_t max_allocation_bytes = 0;  // maxMemoryAllocationSize (0: no limit known)
 };
 

@@ -156,15 +156,16 @@ void CommandStream::dispatch(const ComputePipeline& pipeline, std::span<const Bu
   vkCmdBindPipeline(b.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.pipeline);
   vkCmdBindDescriptorSets(b.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout, 0, 1, &set, 0, nullptr);
   if (!push.empty()) {
-    vkCmdPushConstants(b.commands, pipeline.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0,
-                       static_cast<uint32_t>(push.size()), push.data());
+    vkCmdPushConstants(b.commands, pipeline.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<uint32_t>(push.size()),
+                       push.data());
   }
   vkCmdDispatch(b.commands, groups[0], groups[1], groups[2]);
   ++dispatches_;
 }
 
 void CommandStream::copy(const BufferSlice& src, const BufferSlice& dst, uint64_t bytes) {
-  if (bytes > src.size || bytes > dst.size) throw Error("internal: copy of " + std::to_string(bytes) + " bytes past a slice");
+  if (bytes > src.size || bytes > dst.size)
+    throw Error("internal: copy of " + std::to_string(bytes) + " bytes past a slice");
   begin_if_needed();
   const BufferUse uses[] = {{src.buffer, src.offset, bytes, false}, {dst.buffer, dst.offset, bytes, true}};
   Batch& b = current();
@@ -174,7 +175,9 @@ void CommandStream::copy(const BufferSlice& src, const BufferSlice& dst, uint64_
   vkCmdCopyBuffer(b.commands, src.buffer, dst.buffer, 1, &region);
 }
 
-void CommandStream::keep_alive(std::shared_ptr<const void> object) { current().kept_alive.push_back(std::move(object)); }
+void CommandStream::keep_alive(std::shared_ptr<const void> object) {
+  current().kept_alive.push_back(std::move(object));
+}
 
 void CommandStream::after_completion(std::function<void()> action) {
   current().after_completion.push_back(std::move(action));

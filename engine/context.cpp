@@ -99,7 +99,8 @@ Device::Device(const ContextOptions& options) {
   owns_device_ = true;
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
   try {
-    pipelines_ = std::make_unique<PipelineCache>(device_, caps_.max_push_constants_bytes, caps_.max_storage_buffers_per_stage);
+    pipelines_ =
+        std::make_unique<PipelineCache>(device_, caps_.max_push_constants_bytes, caps_.max_storage_buffers_per_stage);
     create_arenas(options);
   } catch (...) {
     pipelines_.reset();
@@ -133,7 +134,8 @@ Device::Device(const ExternalHandles& handles, const ContextOptions& options) {
   }
   // We cannot know which optional features the host enabled on its device.
   caps_.fp16_storage = caps_.fp16_arithmetic = caps_.int8_storage = caps_.int8_arithmetic = false;
-  pipelines_ = std::make_unique<PipelineCache>(device_, caps_.max_push_constants_bytes, caps_.max_storage_buffers_per_stage);
+  pipelines_ =
+      std::make_unique<PipelineCache>(device_, caps_.max_push_constants_bytes, caps_.max_storage_buffers_per_stage);
   create_arenas(options);
 }
 
@@ -151,23 +153,37 @@ void Device::create_arenas(const ContextOptions& options) {
   const uint32_t allowed = storage_buffer_memory_types(device_, usage);
   const uint64_t alignment = std::max<uint64_t>(16, caps_.min_storage_buffer_offset_alignment);
   const auto host = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  const auto mappable_device_local = find_memory_type(physical_device_, allowed, host | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-  const auto mappable = mappable_device_local ? mappable_device_local : find_memory_type(physical_device_, allowed, host);
+  const auto mappable_device_local =
+      find_memory_type(physical_device_, allowed, host | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  const auto mappable =
+      mappable_device_local ? mappable_device_local : find_memory_type(physical_device_, allowed, host);
   const auto device_local = find_memory_type(physical_device_, allowed, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
   if (!mappable) throw Error("device \"" + caps_.name + "\" has no host-visible coherent memory for storage buffers");
 
   bool direct = false;
   switch (options.memory) {
-    case MemoryPolicy::automatic: direct = caps_.unified_memory || !device_local; break;
-    case MemoryPolicy::direct: direct = true; break;
-    case MemoryPolicy::staging: direct = false; break;
+    case MemoryPolicy::automatic:
+      direct = caps_.unified_memory || !device_local;
+      break;
+    case MemoryPolicy::direct:
+      direct = true;
+      break;
+    case MemoryPolicy::staging:
+      direct = false;
+      break;
   }
-  ArenaConfig tensors{"tensor arena", direct ? *mappable : *device_local, direct, usage,
-                      options.arena_block_bytes, alignment, caps_.max_memory_allocation_bytes};
-  if (!direct && !device_local) throw Error("device \"" + caps_.name + "\" has no device-local memory for storage buffers");
+  ArenaConfig tensors{"tensor arena", direct ? *mappable : *device_local, direct, usage, options.arena_block_bytes,
+                      alignment,      caps_.max_memory_allocation_bytes};
+  if (!direct && !device_local)
+    throw Error("device \"" + caps_.name + "\" has no device-local memory for storage buffers");
   tensor_arena_ = std::make_shared<BufferArena>(device_, tensors);
   if (!direct) {
-    ArenaConfig staging{"staging arena", *mappable, true, usage, options.arena_block_bytes, alignment,
+    ArenaConfig staging{"staging arena",
+                        *mappable,
+                        true,
+                        usage,
+                        options.arena_block_bytes,
+                        alignment,
                         caps_.max_memory_allocation_bytes};
     staging_arena_ = std::make_unique<BufferArena>(device_, staging);
   }

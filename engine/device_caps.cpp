@@ -7,19 +7,23 @@ namespace toho {
 
 std::string to_string(DeviceType type) {
   switch (type) {
-    case DeviceType::integrated_gpu: return "integrated_gpu";
-    case DeviceType::discrete_gpu: return "discrete_gpu";
-    case DeviceType::virtual_gpu: return "virtual_gpu";
-    case DeviceType::cpu: return "cpu";
-    case DeviceType::other: break;
+    case DeviceType::integrated_gpu:
+      return "integrated_gpu";
+    case DeviceType::discrete_gpu:
+      return "discrete_gpu";
+    case DeviceType::virtual_gpu:
+      return "virtual_gpu";
+    case DeviceType::cpu:
+      return "cpu";
+    case DeviceType::other:
+      break;
   }
   return "other";
 }
 
 std::string DeviceCaps::api_version_string() const {
-  return std::to_string(VK_API_VERSION_MAJOR(api_version)) + "." +
-         std::to_string(VK_API_VERSION_MINOR(api_version)) + "." +
-         std::to_string(VK_API_VERSION_PATCH(api_version));
+  return std::to_string(VK_API_VERSION_MAJOR(api_version)) + "." + std::to_string(VK_API_VERSION_MINOR(api_version)) +
+         "." + std::to_string(VK_API_VERSION_PATCH(api_version));
 }
 
 namespace engine {
@@ -27,11 +31,16 @@ namespace {
 
 DeviceType device_type(VkPhysicalDeviceType type) {
   switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return DeviceType::integrated_gpu;
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return DeviceType::discrete_gpu;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return DeviceType::virtual_gpu;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return DeviceType::cpu;
-    default: return DeviceType::other;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return DeviceType::integrated_gpu;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return DeviceType::discrete_gpu;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return DeviceType::virtual_gpu;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return DeviceType::cpu;
+    default:
+      return DeviceType::other;
   }
 }
 

@@ -12,17 +12,23 @@ namespace {
 int preference(const DeviceCaps& caps) {
   if (caps.api_version < VK_API_VERSION_1_2) return -1;  // toho needs Vulkan 1.2
   switch (caps.type) {
-    case DeviceType::discrete_gpu: return 4;
-    case DeviceType::integrated_gpu: return 3;
-    case DeviceType::virtual_gpu: return 2;
-    case DeviceType::cpu: return 1;
-    case DeviceType::other: break;
+    case DeviceType::discrete_gpu:
+      return 4;
+    case DeviceType::integrated_gpu:
+      return 3;
+    case DeviceType::virtual_gpu:
+      return 2;
+    case DeviceType::cpu:
+      return 1;
+    case DeviceType::other:
+      break;
   }
   return 0;
 }
 
 std::string lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(text.begin(), text.end(), text.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return text;
 }
 

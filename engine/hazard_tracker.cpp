@@ -11,18 +11,24 @@ bool overlaps(const BufferUse& a, const BufferUse& b) {
 
 VkPipelineStageFlags stage_bit(Stage stage) {
   switch (stage) {
-    case Stage::compute: return VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-    case Stage::transfer: return VK_PIPELINE_STAGE_TRANSFER_BIT;
-    case Stage::host: return VK_PIPELINE_STAGE_HOST_BIT;
+    case Stage::compute:
+      return VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    case Stage::transfer:
+      return VK_PIPELINE_STAGE_TRANSFER_BIT;
+    case Stage::host:
+      return VK_PIPELINE_STAGE_HOST_BIT;
   }
   return VK_PIPELINE_STAGE_ALL_COMMANDS_BIT;
 }
 
 VkAccessFlags access_bit(Stage stage, bool write) {
   switch (stage) {
-    case Stage::compute: return write ? VK_ACCESS_SHADER_WRITE_BIT : VK_ACCESS_SHADER_READ_BIT;
-    case Stage::transfer: return write ? VK_ACCESS_TRANSFER_WRITE_BIT : VK_ACCESS_TRANSFER_READ_BIT;
-    case Stage::host: return write ? VK_ACCESS_HOST_WRITE_BIT : VK_ACCESS_HOST_READ_BIT;
+    case Stage::compute:
+      return write ? VK_ACCESS_SHADER_WRITE_BIT : VK_ACCESS_SHADER_READ_BIT;
+    case Stage::transfer:
+      return write ? VK_ACCESS_TRANSFER_WRITE_BIT : VK_ACCESS_TRANSFER_READ_BIT;
+    case Stage::host:
+      return write ? VK_ACCESS_HOST_WRITE_BIT : VK_ACCESS_HOST_READ_BIT;
   }
   return 0;
 }
@@ -51,8 +57,7 @@ BarrierBatch HazardTracker::prepare(Stage stage, std::span<const BufferUse> uses
       batch.src_stages |= stage_bit(writes_[w].stage);
       if (!resolved_writes[w]) {
         resolved_writes[w] = true;
-        batch.buffer_barriers.push_back(
-            buffer_barrier(writes_[w].use, access_bit(writes_[w].stage, true), dst_access));
+        batch.buffer_barriers.push_back(buffer_barrier(writes_[w].use, access_bit(writes_[w].stage, true), dst_access));
       } else {
         for (auto& barrier : batch.buffer_barriers) {
           if (barrier.buffer == writes_[w].use.buffer && barrier.offset == writes_[w].use.offset) {

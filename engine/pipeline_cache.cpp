@@ -76,7 +76,8 @@ const ComputePipeline& PipelineCache::get(const kernels::ShaderCode& shader, Ker
   std::vector<SpecConstant> sorted(constants.begin(), constants.end());
   std::sort(sorted.begin(), sorted.end(), [](const SpecConstant& a, const SpecConstant& b) { return a.id < b.id; });
   std::string key = shader.name;
-  for (uint32_t part : {interface.storage_buffers, interface.push_constant_bytes}) key.append("/").append(std::to_string(part));
+  for (uint32_t part : {interface.storage_buffers, interface.push_constant_bytes})
+    key.append("/").append(std::to_string(part));
   for (const auto& c : sorted) key.append("/").append(std::to_string(c.id)).append("=").append(std::to_string(c.value));
   if (auto it = pipelines_.find(key); it != pipelines_.end()) return *it->second;
 

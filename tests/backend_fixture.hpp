@@ -36,8 +36,9 @@ class BackendTest : public VulkanTest, public ::testing::WithParamInterface<Back
   std::unique_ptr<Backend> backend_;
 };
 
-#define TOHO_BOTH_BACKENDS(suite)                                                                        \
-  INSTANTIATE_TEST_SUITE_P(BothBackends, suite, ::testing::Values(BackendKind::cpu, BackendKind::vulkan), \
-                           [](const auto& test_info) { return test_info.param == BackendKind::cpu ? "cpu" : "vulkan"; })
+#define TOHO_BOTH_BACKENDS(suite)                                                    \
+  INSTANTIATE_TEST_SUITE_P(                                                          \
+      BothBackends, suite, ::testing::Values(BackendKind::cpu, BackendKind::vulkan), \
+      [](const auto& test_info) { return test_info.param == BackendKind::cpu ? "cpu" : "vulkan"; })
 
 }  // namespace toho::testing

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <random>
 
+#include "tests/backend_fixture.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
 #include "tests/random_body.hpp"
-#include "tests/backend_fixture.hpp"
 
 namespace toho::testing {
 namespace {
@@ -119,7 +119,8 @@ TEST(RotationTest, AxisAngleRoundTripsUpToPi) {
   std::mt19937 rng(11);
   std::normal_distribution<float> n;
   const float pi = 3.14159265f;
-  const std::vector<float> angles = {0.0f, 1e-7f, 1e-3f, 0.5f, 1.5f, 2.9f, 3.0f, 3.05f, 3.1f, 3.12f, 3.135f, 3.1413f, pi};
+  const std::vector<float> angles = {0.0f,  1e-7f, 1e-3f, 0.5f,   1.5f,    2.9f, 3.0f,
+                                     3.05f, 3.1f,  3.12f, 3.135f, 3.1413f, pi};
   for (int trial = 0; trial < 40; ++trial) {
     std::array<float, 3> axis{n(rng), n(rng), n(rng)};
     const float len = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
@@ -160,8 +161,8 @@ TEST_P(BodyTest, Rot6dRoundTripsAndOrthonormalizes) {
         const float d = r[3 * a] * r[3 * b] + r[3 * a + 1] * r[3 * b + 1] + r[3 * a + 2] * r[3 * b + 2];
         ASSERT_NEAR(d, a == b ? 1.0f : 0.0f, 1e-5f) << "rotation " << i;
       }
-    const float det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
-                      r[2] * (r[3] * r[7] - r[4] * r[6]);
+    const float det =
+        r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) + r[2] * (r[3] * r[7] - r[4] * r[6]);
     ASSERT_NEAR(det, 1.0f, 1e-5f) << "rotation " << i;
   }
 }
@@ -187,15 +188,16 @@ TEST_P(BodyTest, MatchesTheDoublePrecisionReference) {
   const std::vector<uint32_t> marker_ids = body.markers.vertices();
   for (const FramePiece& piece : pieces) {
     for (uint32_t r = piece.first_row; r < piece.first_row + piece.rows; ++r) {
-      const Posed want = reference_pose(body, &betas[piece.sequence * kBodyShapes], &rotations[size_t{r} * kBodyJoints * 9],
-                                        &translations[3 * r]);
+      const Posed want = reference_pose(body, &betas[piece.sequence * kBodyShapes],
+                                        &rotations[size_t{r} * kBodyJoints * 9], &translations[3 * r]);
       const std::string at = "row " + std::to_string(r);
-      expect_close(std::span(joints).subspan(size_t{r} * kBodyJoints * 3, kBodyJoints * 3), to_float(want.joints), 1e-5f,
-                   1e-5f, at + " joints");
+      expect_close(std::span(joints).subspan(size_t{r} * kBodyJoints * 3, kBodyJoints * 3), to_float(want.joints),
+                   1e-5f, 1e-5f, at + " joints");
       expect_close(std::span(mesh).subspan(size_t{r} * body.vertex_count * 3, body.vertex_count * 3),
                    to_float(want.vertices), 1e-5f, 1e-5f, at + " mesh");
       std::vector<float> want_markers;
-      for (uint32_t id : marker_ids) want_markers.insert(want_markers.end(), &want.vertices[3 * id], &want.vertices[3 * id + 3]);
+      for (uint32_t id : marker_ids)
+        want_markers.insert(want_markers.end(), &want.vertices[3 * id], &want.vertices[3 * id + 3]);
       expect_close(std::span(markers).subspan(size_t{r} * marker_ids.size() * 3, marker_ids.size() * 3), want_markers,
                    1e-5f, 1e-5f, at + " markers");
     }
@@ -217,7 +219,8 @@ TEST_P(BodyTest, RestPoseGivesTheTemplatePlusTheShapeBlend) {
   for (uint32_t s = 0; s < 2; ++s) {
     std::vector<float> want_mesh(body.v_template), want_joints(body.joint_template);
     for (size_t i = 0; i < want_mesh.size(); ++i)
-      for (uint32_t k = 0; k < kBodyShapes; ++k) want_mesh[i] += betas[s * kBodyShapes + k] * body.shapedirs[i * kBodyShapes + k];
+      for (uint32_t k = 0; k < kBodyShapes; ++k)
+        want_mesh[i] += betas[s * kBodyShapes + k] * body.shapedirs[i * kBodyShapes + k];
     for (size_t i = 0; i < want_joints.size(); ++i)
       for (uint32_t k = 0; k < kBodyShapes; ++k)
         want_joints[i] += betas[s * kBodyShapes + k] * body.joint_shapedirs[i * kBodyShapes + k];
@@ -234,7 +237,8 @@ TEST_P(BodyTest, RotatingOneJointMovesOnlyTheVerticesItSkins) {
   // The elbow's subtree: the wrist and the fingers.
   std::vector<bool> moved_joint(kBodyJoints, false);
   moved_joint[kLeftElbow] = true;
-  for (uint32_t j = kLeftElbow + 1; j < kBodyJoints; ++j) moved_joint[j] = body.parents[j] >= 0 && moved_joint[body.parents[j]];
+  for (uint32_t j = kLeftElbow + 1; j < kBodyJoints; ++j)
+    moved_joint[j] = body.parents[j] >= 0 && moved_joint[body.parents[j]];
   std::vector<float> rotations = identity_rotations(kBodyJoints);
   const Matrix bend = axis_angle({0, 1, 0}, 1.0);
   std::copy(bend.begin(), bend.end(), rotations.begin() + 9 * kLeftElbow);
@@ -248,7 +252,8 @@ TEST_P(BodyTest, RotatingOneJointMovesOnlyTheVerticesItSkins) {
   uint32_t still = 0, moving = 0;
   for (uint32_t v = 0; v < body.vertex_count; ++v) {
     double weight_moved = 0;
-    for (uint32_t j = 0; j < kBodyJoints; ++j) weight_moved += moved_joint[j] ? body.skin_weights[size_t{v} * kBodyJoints + j] : 0.0;
+    for (uint32_t j = 0; j < kBodyJoints; ++j)
+      weight_moved += moved_joint[j] ? body.skin_weights[size_t{v} * kBodyJoints + j] : 0.0;
     double d = 0;
     for (int c = 0; c < 3; ++c) d = std::max(d, std::fabs(double{mesh[3 * v + c]} - body.v_template[3 * v + c]));
     if (weight_moved == 0) {
@@ -293,26 +298,40 @@ TEST_P(BodyTest, BadInputsAreNamed) {
   const Tensor rotations = upload(identity_rotations(2 * kBodyJoints));
   const Tensor translations = upload(std::vector<float>(6, 0.0f));
   const Tensor rest = upload(body.joint_template);
-  Tensor joints = backend_->create_tensor(2 * kBodyJoints * 3), transforms = backend_->create_tensor(2 * kBodyJoints * 12);
+  Tensor joints = backend_->create_tensor(2 * kBodyJoints * 3),
+         transforms = backend_->create_tensor(2 * kBodyJoints * 12);
   std::vector<int32_t> parents(kSmplxParents.begin(), kSmplxParents.end());
   const std::vector<FramePiece> pieces = {{0, 0, 2}};
   const ForwardKinematicsOperands fk_ops{&rotations, &translations, &rest, &joints, &transforms, nullptr};
   parents[7] = 9;
-  expect_error_containing([&] { backend_->forward_kinematics({pieces, 2, 1, parents, false}, fk_ops); },
-                          "forward_kinematics: parents[7] = 9; each parent must come before its child");
+  expect_error_containing(
+      [&] {
+        backend_->forward_kinematics({pieces, 2, 1, parents, false}, fk_ops);
+      },
+      "forward_kinematics: parents[7] = 9; each parent must come before its child");
   parents[7] = 4;
   const std::vector<FramePiece> past = {{0, 1, 2}};
-  expect_error_containing([&] { backend_->forward_kinematics({past, 2, 1, parents, false}, fk_ops); },
-                          "piece 0 (rows 1..3) runs past the 2 rows");
-  expect_error_containing([&] { backend_->forward_kinematics({pieces, 2, 1, parents, true}, fk_ops); },
-                          "operand 'pose_features'");
+  expect_error_containing(
+      [&] {
+        backend_->forward_kinematics({past, 2, 1, parents, false}, fk_ops);
+      },
+      "piece 0 (rows 1..3) runs past the 2 rows");
+  expect_error_containing(
+      [&] {
+        backend_->forward_kinematics({pieces, 2, 1, parents, true}, fk_ops);
+      },
+      "operand 'pose_features'");
   const Tensor small = upload(std::vector<float>(5, 0.0f));
   Tensor posed = backend_->create_tensor(2 * 20 * 3);
   expect_error_containing(
-      [&] { backend_->skin({pieces, 2, 1, 20, 56, false}, {&small, &small, &small, nullptr, &transforms, &posed}); },
+      [&] {
+        backend_->skin({pieces, 2, 1, 20, 56, false}, {&small, &small, &small, nullptr, &transforms, &posed});
+      },
       "influences 56 is more than the 55 joints");
   expect_error_containing(
-      [&] { backend_->skin({pieces, 2, 1, 20, 4, false}, {&small, &small, &small, nullptr, &transforms, &posed}); },
+      [&] {
+        backend_->skin({pieces, 2, 1, 20, 4, false}, {&small, &small, &small, nullptr, &transforms, &posed});
+      },
       "operand 'shaped'");
   expect_error_containing([&] { backend_->rot6d_to_matrix({3}, {&small, &posed}); }, "operand 'rot6d'");
 }

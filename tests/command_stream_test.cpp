@@ -1,8 +1,8 @@
 // Recording: many dispatches, exact barriers, one submit.
 #include <cmath>
 
-#include "runtime/ops/linear/linear_check.hpp"
 #include "runtime/backends/vulkan/vulkan_backend.hpp"
+#include "runtime/ops/linear/linear_check.hpp"
 #include "tests/vulkan_fixture.hpp"
 
 namespace toho::testing {

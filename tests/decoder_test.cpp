@@ -3,9 +3,9 @@
 // backends, Vulkan against cpu on odd batches, the input builders, and the errors.
 #include <random>
 
+#include "tests/backend_fixture.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
-#include "tests/backend_fixture.hpp"
 #include "toho/decoder.hpp"
 #include "weights_format/safetensors.hpp"
 
@@ -102,7 +102,8 @@ std::vector<float> reference_decoder(const Model& model, const CvaeDecoder& deco
   for (const auto& head : decoder.heads()) {
     const Rows y = linear(p + "head_" + head.name, x);
     for (size_t r = 0; r < rows; ++r) {
-      for (size_t i = 0; i < head.size; ++i) out[r * decoder.output_size() + head.offset + i] = static_cast<float>(y[r][i]);
+      for (size_t i = 0; i < head.size; ++i)
+        out[r * decoder.output_size() + head.offset + i] = static_cast<float>(y[r][i]);
     }
   }
   return out;
@@ -156,12 +157,14 @@ TEST_P(DecoderTest, InputAsWideAsHiddenHasNoFc3AndMatchesADoubleReference) {
   model.tensors.at("object_sampler.norm.std").values = uniform(m.object_hidden, 23, 0.5f, 2.0f);
   const CvaeDecoder decoder(*backend_, model, "object_sampler");
   const auto input = uniform(5 * decoder.input_size(), 24);
-  expect_close(run(*backend_, decoder, input), reference_decoder(model, decoder, input), 1e-5f, 1e-4f, "rb1 without fc3");
+  expect_close(run(*backend_, decoder, input), reference_decoder(model, decoder, input), 1e-5f, 1e-4f,
+               "rb1 without fc3");
   // The fixture model's networks against the same reference, on fresh inputs.
   for (const char* prefix : {"object_sampler", "goal_net"}) {
     const CvaeDecoder fixture_decoder(*backend_, model_, prefix);
     const auto x = uniform(4 * fixture_decoder.input_size(), 25);
-    expect_close(run(*backend_, fixture_decoder, x), reference_decoder(model_, fixture_decoder, x), 1e-5f, 1e-4f, prefix);
+    expect_close(run(*backend_, fixture_decoder, x), reference_decoder(model_, fixture_decoder, x), 1e-5f, 1e-4f,
+                 prefix);
   }
 }
 
@@ -171,8 +174,9 @@ TEST_P(DecoderTest, BadModelsAndInputsAreNamed) {
   auto& fc1 = wrong.tensors.at("goal_net.rb2.fc1.weight");
   fc1.shape = {16, 99};  // rb2 reads concat[x0 (84), x (16)]: 100 columns
   fc1.values.resize(16 * 99);
-  expect_error([&] { CvaeDecoder(*backend_, wrong, "goal_net"); },
-               "cvae decoder 'goal_net': tensor 'goal_net.rb2.fc1.weight' has shape [16, 99], the manifest implies [16, 100]");
+  expect_error(
+      [&] { CvaeDecoder(*backend_, wrong, "goal_net"); },
+      "cvae decoder 'goal_net': tensor 'goal_net.rb2.fc1.weight' has shape [16, 99], the manifest implies [16, 100]");
   Model short_values = model_;
   short_values.tensors.at("object_sampler.head_r_off.bias").values.pop_back();
   expect_error([&] { CvaeDecoder(*backend_, short_values, "object_sampler"); },
@@ -308,16 +312,19 @@ TEST(DecoderInputs, ErrorsNameThePart) {
   const ModelManifest m = load_model(kFixtures + "tiny_model.safetensors").manifest;
   const auto expect_error = expect_error_containing;
   const std::vector<float> z(8), onehot(4), betas(20), t(6), r(12), too_short(5);
-  expect_error([&] {
-    object_sampler_input(m, 2, {.z = z, .task_onehot = onehot, .betas = betas, .t_o_init = t, .r_o_init = too_short});
-  },
-               "object_sampler_input: r_o_init has 5 values; 2 rows x 6 need 12");
+  expect_error(
+      [&] {
+        object_sampler_input(m, 2,
+                             {.z = z, .task_onehot = onehot, .betas = betas, .t_o_init = t, .r_o_init = too_short});
+      },
+      "object_sampler_input: r_o_init has 5 values; 2 rows x 6 need 12");
   std::vector<float> bad_betas = betas;
   bad_betas[13] = std::nanf("");
-  expect_error([&] {
-    object_sampler_input(m, 2, {.z = z, .task_onehot = onehot, .betas = bad_betas, .t_o_init = t, .r_o_init = r});
-  },
-               "object_sampler_input: betas row 1 column 3 is not finite");
+  expect_error(
+      [&] {
+        object_sampler_input(m, 2, {.z = z, .task_onehot = onehot, .betas = bad_betas, .t_o_init = t, .r_o_init = r});
+      },
+      "object_sampler_input: betas row 1 column 3 is not finite");
   const std::vector<float> bps(128), goal(6);
   expect_error([&] { goal_net_input(m, 2, {.betas = betas, .t_o = t, .bps = bps, .goal_onehot = onehot, .z = z}); },
                "goal_net_input: goal_onehot has 4 values; 2 rows x 3 need 6");

@@ -510,8 +510,10 @@ TEST_F(ExportTest, GlbAndJsonHoldTheSupportUnderTheObject) {
   write_motion_json(dir_ / "support.json", in, kFrameRate);
   const json j = json::parse(read_text(dir_ / "support.json"));
   EXPECT_EQ(j["support"].size(), 2u);
-  EXPECT_EQ(j["support"]["min"].get<std::vector<float>>(), std::vector<float>(support->min.begin(), support->min.end()));
-  EXPECT_EQ(j["support"]["max"].get<std::vector<float>>(), std::vector<float>(support->max.begin(), support->max.end()));
+  EXPECT_EQ(j["support"]["min"].get<std::vector<float>>(),
+            std::vector<float>(support->min.begin(), support->min.end()));
+  EXPECT_EQ(j["support"]["max"].get<std::vector<float>>(),
+            std::vector<float>(support->max.begin(), support->max.end()));
   write_motion_json(dir_ / "none.json", input_for(g), kFrameRate);
   EXPECT_FALSE(json::parse(read_text(dir_ / "none.json")).contains("support"));
 

@@ -77,7 +77,8 @@ std::vector<GenerateRequest> some_requests(size_t count) {
   return requests;
 }
 
-void expect_motions_close(const GeneratedMotion& a, const GeneratedMotion& b, float tolerance, const std::string& what) {
+void expect_motions_close(const GeneratedMotion& a, const GeneratedMotion& b, float tolerance,
+                          const std::string& what) {
   ASSERT_EQ(a.error, b.error) << what;
   ASSERT_EQ(a.frames, b.frames) << what;
   EXPECT_EQ(a.segment, b.segment) << what;
@@ -178,7 +179,8 @@ TEST_F(GeneratorTest, TheObjectWaitsThenMovesWithARigidHand) {
       }
       if (reference.empty()) reference = local;
       for (size_t k = 0; k < local.size(); ++k) {
-        ASSERT_NEAR(local[k], reference[k], 1e-3) << "request " << i << " frame " << f << ": the hand slid on the object";
+        ASSERT_NEAR(local[k], reference[k], 1e-3)
+            << "request " << i << " frame " << f << ": the hand slid on the object";
       }
     }
     EXPECT_FALSE(reference.empty());
@@ -274,7 +276,8 @@ TEST_F(GeneratorTest, BadRequestsAreNamedAndTheOthersRun) {
   requests[5].start_pose.resize(12);
   const auto motions = generator.generate(requests);
   const char* expected[] = {"request 0: task 'juggle' is not one of the model's tasks (lift, pass)",
-                            "request 1: betas[4] is not finite", "request 2: object is missing",
+                            "request 1: betas[4] is not finite",
+                            "request 2: object is missing",
                             "request 3: manipulation tau: value 2 is 1.5, outside [0, 1]",
                             nullptr,
                             "request 5: start_pose has 12 values, expected 330"};
@@ -336,7 +339,8 @@ TEST(GeneratorEnvelope, RequestsOutsideItAreWarnedAboutAndStillRun) {
   const Generator generator(*cpu, model, procedural_body());
   // The rest pose facing +z from the origin; a 10 cm cube of points.
   std::vector<float> cube;
-  for (int i = 0; i < 8; ++i) cube.insert(cube.end(), {i & 1 ? 0.05f : -0.05f, i & 2 ? 0.05f : -0.05f, i & 4 ? 0.05f : -0.05f});
+  for (int i = 0; i < 8; ++i)
+    cube.insert(cube.end(), {i & 1 ? 0.05f : -0.05f, i & 2 ? 0.05f : -0.05f, i & 4 ? 0.05f : -0.05f});
   const auto object = std::make_shared<ObjectShape>(object_from_points("cube", cube));
   auto request = [&](std::array<float, 3> at) {
     GenerateRequest q;

@@ -6,9 +6,9 @@
 
 #include "engine/device.hpp"
 #include "runtime/math/motion_math.hpp"
+#include "tests/backend_fixture.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
-#include "tests/backend_fixture.hpp"
 #include "weights_format/safetensors.hpp"
 
 namespace toho::testing {
@@ -41,7 +41,8 @@ std::vector<SegmentKeyframes> segments_from_x_h(const std::vector<float>& x_h, u
 
 std::vector<std::vector<float>> rows_of(const std::vector<float>& flat, size_t columns) {
   std::vector<std::vector<float>> rows;
-  for (size_t r = 0; r < flat.size() / columns; ++r) rows.emplace_back(flat.begin() + r * columns, flat.begin() + (r + 1) * columns);
+  for (size_t r = 0; r < flat.size() / columns; ++r)
+    rows.emplace_back(flat.begin() + r * columns, flat.begin() + (r + 1) * columns);
   return rows;
 }
 
@@ -105,7 +106,8 @@ TEST_P(InbetweenTest, EndToEndMatchesPyTorch) {
   for (size_t s = 0; s < 3; ++s) {
     segments[s].start_pose.assign(theta_1.begin() + s * 330, theta_1.begin() + (s + 1) * 330);
     segments[s].end_pose.assign(theta_T.begin() + s * 330, theta_T.begin() + (s + 1) * 330);
-    for (int c = 0; c < 3; ++c) segments[s].start_translation[c] = t_1[s * 3 + c], segments[s].end_translation[c] = t_T[s * 3 + c];
+    for (int c = 0; c < 3; ++c)
+      segments[s].start_translation[c] = t_1[s * 3 + c], segments[s].end_translation[c] = t_T[s * 3 + c];
   }
   Inbetweener inbetweener(*backend_, model_);
   const MotionFrames frames = inbetweener.synthesize(segments).evaluate(rows_of(fixture(file, "tau"), 16));
@@ -123,7 +125,10 @@ TEST_P(InbetweenTest, InrLayersMatchPyTorchOnTheFixtureWeights) {
   const auto tau = fixture("tiny_inr.safetensors", "tau");
   const uint32_t rows = 48, sequences = 3;
   const std::vector<FramePiece> pieces = {{0, 0, 16}, {1, 16, 16}, {2, 32, 16}};
-  struct Layer { const char* name; uint32_t in, out, x_features; };
+  struct Layer {
+    const char* name;
+    uint32_t in, out, x_features;
+  };
   const Layer layers[] = {{"l1", 9, 16, 0}, {"l2", 25, 16, 16}, {"out", 25, 341, 16}};
   Tensor tau_t = backend_->create_tensor(rows);
   backend_->write(tau_t, tau);
@@ -132,7 +137,8 @@ TEST_P(InbetweenTest, InrLayersMatchPyTorchOnTheFixtureWeights) {
     const auto w = fixture("tiny_hypernet.safetensors", std::string(layer.name) + ".weight");
     const uint32_t stride = (layer.in + 3) & ~3u;
     std::vector<float> padded(uint64_t{sequences} * layer.out * stride, 0.0f);
-    for (size_t r = 0; r < uint64_t{sequences} * layer.out; ++r) std::copy_n(w.begin() + r * layer.in, layer.in, padded.begin() + r * stride);
+    for (size_t r = 0; r < uint64_t{sequences} * layer.out; ++r)
+      std::copy_n(w.begin() + r * layer.in, layer.in, padded.begin() + r * stride);
     Tensor wt = backend_->create_tensor(padded.size()), bt = backend_->create_tensor(uint64_t{sequences} * layer.out);
     backend_->write(wt, padded);
     backend_->write(bt, fixture("tiny_hypernet.safetensors", std::string(layer.name) + ".bias"));
@@ -208,7 +214,8 @@ TEST_P(InbetweenTest, SequenceGroupsGiveTheSameMotion) {
   const Model model = well_conditioned(model_);
   Inbetweener whole(*backend_, model), grouped(*backend_, model, 2);
   const auto segments = random_segments(5, 55, 13);
-  const std::vector<std::vector<float>> taus = {tau_uniform(9), {0.2f}, tau_uniform(30), tau_uniform(4), tau_uniform(17)};
+  const std::vector<std::vector<float>> taus = {
+      tau_uniform(9), {0.2f}, tau_uniform(30), tau_uniform(4), tau_uniform(17)};
   const Motion a = whole.synthesize(segments), b = grouped.synthesize(segments);
   MotionFrames fa = a.evaluate(taus), fb;
   fb.rotations.resize(fa.rotations.size());
@@ -234,9 +241,16 @@ TEST_P(InbetweenTest, BadInputsAreNamed) {
   segments[1].end_pose.back() = 0.5f;
   const Motion motion = inbetweener.synthesize(segments);
   expect_error([&] { motion.evaluate(std::vector<std::vector<float>>{{0.5f}}); }, "1 tau vectors for 2 sequences");
-  expect_error([&] { motion.evaluate(std::vector<std::vector<float>>{{0.5f}, {0.1f, 0.2f, 0.3f, std::nanf("")}}); },
-               "tau for sequence 1: value 3 is NaN");
-  expect_error([&] { motion.evaluate(std::vector<std::vector<float>>{{1.5f}, {0.5f}}); }, "tau for sequence 0: value 0 is 1.5");
+  expect_error(
+      [&] {
+        motion.evaluate(std::vector<std::vector<float>>{{0.5f}, {0.1f, 0.2f, 0.3f, std::nanf("")}});
+      },
+      "tau for sequence 1: value 3 is NaN");
+  expect_error(
+      [&] {
+        motion.evaluate(std::vector<std::vector<float>>{{1.5f}, {0.5f}});
+      },
+      "tau for sequence 0: value 0 is 1.5");
   expect_error([&] { motion.evaluate(std::vector<std::vector<float>>{{}, {0.5f}}); }, "tau for sequence 0");
   expect_error([&] { motion.synthesized_layer(3); }, "layer 3 of 3");
 }

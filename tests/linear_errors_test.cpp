@@ -19,9 +19,11 @@ TEST(LinearLayout, RejectsBadParameters) {
   };
   expect_error_containing(with([](LinearParams& q) { q.batch = 0; }), "batch is 0");
   expect_error_containing(with([](LinearParams& q) { q.in_features = 0; }), "in_features is 0");
-  expect_error_containing(with([](LinearParams& q) { q.x_row_stride = 7; }), "x_row_stride 7 is shorter than in_features 8");
+  expect_error_containing(with([](LinearParams& q) { q.x_row_stride = 7; }),
+                          "x_row_stride 7 is shorter than in_features 8");
   expect_error_containing(with([](LinearParams& q) { q.y_row_stride = 1; }), "y_row_stride 1");
-  expect_error_containing(with([](LinearParams& q) { q.activation = static_cast<Activation>(99); }), "activation code 99");
+  expect_error_containing(with([](LinearParams& q) { q.activation = static_cast<Activation>(99); }),
+                          "activation code 99");
   expect_error_containing(with([](LinearParams& q) { q.residual_scale = std::nanf(""); }), "residual_scale");
   expect_error_containing(with([](LinearParams& q) { q.has_bias = false, q.per_item_bias = true; }), "per_item_bias");
   expect_error_containing(with([](LinearParams& q) { q.batch = 70000, q.rows = 70000; }), "over the 2^32-1 limit");
@@ -42,18 +44,28 @@ TEST_P(LinearErrors, OperandProblemsAreNamed) {
   Tensor x = backend->create_tensor(32), w = backend->create_tensor(16), b = backend->create_tensor(2);
   Tensor y = backend->create_tensor(8), small = backend->create_tensor(3), foreign = other->create_tensor(32);
   expect_error_containing([&] { backend->linear(p, {nullptr, &w, &b, nullptr, &y}); }, "operand 'x' is missing");
-  expect_error_containing([&] { backend->linear(p, {&x, &small, &b, nullptr, &y}); },
-                          "operand 'weight' has 3 elements, the layout needs 16");
+  expect_error_containing(
+      [&] {
+        backend->linear(p, {&x, &small, &b, nullptr, &y});
+      },
+      "operand 'weight' has 3 elements, the layout needs 16");
   expect_error_containing([&] { backend->linear(p, {&x, &w, nullptr, nullptr, &y}); }, "operand 'bias' is missing");
   expect_error_containing([&] { backend->linear(p, {&foreign, &w, &b, nullptr, &y}); }, "was not created by this");
   expect_error_containing([&] { backend->linear(p, {&x, &w, &b, &y, &y}); }, "params.residual is none");
   LinearParams square = p;
   square.in_features = square.out_features = 8;
   Tensor w8 = backend->create_tensor(64);
-  expect_error_containing([&] { backend->linear(square, {&x, &w8, nullptr, nullptr, &x}); }, "operand 'bias' is missing");
+  expect_error_containing(
+      [&] {
+        backend->linear(square, {&x, &w8, nullptr, nullptr, &x});
+      },
+      "operand 'bias' is missing");
   square.has_bias = false;
-  expect_error_containing([&] { backend->linear(square, {&x, &w8, nullptr, nullptr, &x}); },
-                          "y must not be the same tensor as x");
+  expect_error_containing(
+      [&] {
+        backend->linear(square, {&x, &w8, nullptr, nullptr, &x});
+      },
+      "y must not be the same tensor as x");
 }
 
 TEST_P(LinearErrors, TensorProblemsAreNamed) {

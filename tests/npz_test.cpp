@@ -22,7 +22,9 @@ using testing::expect_error_containing;
 
 const std::filesystem::path kCorpus = std::filesystem::path(TOHO_SOURCE_DIR) / "tests/hostile/npz";
 
-std::span<const std::byte> bytes_of(std::string_view text) { return std::as_bytes(std::span(text.data(), text.size())); }
+std::span<const std::byte> bytes_of(std::string_view text) {
+  return std::as_bytes(std::span(text.data(), text.size()));
+}
 
 // A .npy image whose header dict is `dict` verbatim (numpy's padding added), then `data`.
 std::vector<std::byte> image(std::string dict, size_t data_bytes = 0, int major = 1) {
@@ -84,7 +86,8 @@ class TempDir : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::vector<std::string> listing() const {
     std::vector<std::string> names;
-    for (const auto& entry : std::filesystem::directory_iterator(dir_)) names.push_back(entry.path().filename().string());
+    for (const auto& entry : std::filesystem::directory_iterator(dir_))
+      names.push_back(entry.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
   }
@@ -119,11 +122,11 @@ TEST(NpyHeader, AcceptsAnyKeyOrderQuotesSpacingAndTrailingComma) {
 
 TEST(NpyHeader, EveryDescr) {
   const std::pair<const char*, std::pair<NpyType, uint32_t>> table[] = {
-      {"<f2", {NpyType::float16, 2}}, {"<f4", {NpyType::float32, 4}}, {"=f8", {NpyType::float64, 8}},
-      {"|i1", {NpyType::int8, 1}},    {"<i2", {NpyType::int16, 2}},   {"<i4", {NpyType::int32, 4}},
-      {"<i8", {NpyType::int64, 8}},   {"|u1", {NpyType::uint8, 1}},   {"<u2", {NpyType::uint16, 2}},
-      {"<u4", {NpyType::uint32, 4}},  {"<u8", {NpyType::uint64, 8}},  {"|b1", {NpyType::boolean, 1}},
-      {"<U5", {NpyType::unicode, 20}}, {"|S3", {NpyType::bytes, 3}},  {"|O", {NpyType::object, 8}},
+      {"<f2", {NpyType::float16, 2}},  {"<f4", {NpyType::float32, 4}}, {"=f8", {NpyType::float64, 8}},
+      {"|i1", {NpyType::int8, 1}},     {"<i2", {NpyType::int16, 2}},   {"<i4", {NpyType::int32, 4}},
+      {"<i8", {NpyType::int64, 8}},    {"|u1", {NpyType::uint8, 1}},   {"<u2", {NpyType::uint16, 2}},
+      {"<u4", {NpyType::uint32, 4}},   {"<u8", {NpyType::uint64, 8}},  {"|b1", {NpyType::boolean, 1}},
+      {"<U5", {NpyType::unicode, 20}}, {"|S3", {NpyType::bytes, 3}},   {"|O", {NpyType::object, 8}},
       {">u1", {NpyType::uint8, 1}},  // byte order means nothing for one byte
   };
   for (const auto& [descr, expected] : table) {
@@ -161,7 +164,8 @@ TEST(NpyHeader, RejectsWhatNumpyDoesNotWrite) {
 }
 
 TEST(NpyHeader, ChecksTheContainer) {
-  expect_error_containing([] { parse_npy(bytes_of("\x93NUMP"), "x.npy"); }, "x.npy: has 5 bytes, too short for a .npy header");
+  expect_error_containing([] { parse_npy(bytes_of("\x93NUMP"), "x.npy"); },
+                          "x.npy: has 5 bytes, too short for a .npy header");
   expect_error_containing([] { parse_npy(bytes_of(""), "x.npy"); }, "x.npy: is empty (0 bytes), not a .npy file");
   expect_error_containing([] { parse_npy(bytes_of("PK\x03\x04 zip"), "x.npy"); }, "it starts with \"PK\\x03\\x04 z\"");
   expect_error_containing([] { parse_npy(bytes_of("\x93NUMPY\x01\x00\x05"), "x.npy"); }, "too short for a .npy header");
@@ -239,12 +243,14 @@ TEST(NpyConvert, FortranOrderComesBackRowMajor) {
 
 TEST(NpyConvert, IntegersAndTheirLimits) {
   const NpyArray big = array_of(NpyType::uint64, {2}, std::vector<uint64_t>{5, 1ull << 63});
-  expect_error_containing([&] { npy_to_int64(big, "kintree"); }, "kintree: element 1 is 9223372036854775808, over the int64 range");
+  expect_error_containing([&] { npy_to_int64(big, "kintree"); },
+                          "kintree: element 1 is 9223372036854775808, over the int64 range");
   EXPECT_EQ(npy_to_double(big, "k")[1], 9223372036854775808.0);
   const NpyArray u32 = array_of(NpyType::uint32, {1}, std::vector<uint32_t>{4294967295u});
   EXPECT_EQ(npy_to_int64(u32, "k")[0], 4294967295);
   const NpyArray floats = array_of(NpyType::float32, {1}, std::vector<float>{1.5f});
-  expect_error_containing([&] { npy_to_int64(floats, "f"); }, "f: has dtype '<f4' (float32); an integer or bool array is needed");
+  expect_error_containing([&] { npy_to_int64(floats, "f"); },
+                          "f: has dtype '<f4' (float32); an integer or bool array is needed");
   const NpyArray flags = array_of(NpyType::boolean, {3}, std::vector<uint8_t>{1, 0, 1});
   EXPECT_EQ(npy_to_int64(flags, "b"), (std::vector<int64_t>{1, 0, 1}));
   EXPECT_EQ(npy_to_float(flags, "b"), (std::vector<float>{1, 0, 1}));
@@ -323,9 +329,9 @@ TEST_P(NpzRoundTrip, EveryDtype) {
   }
   NpzReader npz = NpzReader::open(path);
   EXPECT_EQ(npz.path(), path);
-  EXPECT_EQ(npz.names(), (std::vector<std::string>{"f32", "f64", "i64", "u32", "i32", "scalar", "empty", "gender",
-                                                   "blank", "unicode", "i8", "u8", "i16", "u16", "u64", "f16", "b1",
-                                                   "bytes", "fortran"}));
+  EXPECT_EQ(npz.names(),
+            (std::vector<std::string>{"f32", "f64", "i64", "u32", "i32", "scalar", "empty", "gender", "blank",
+                                      "unicode", "i8", "u8", "i16", "u16", "u64", "f16", "b1", "bytes", "fortran"}));
   EXPECT_TRUE(npz.contains("f32"));
   EXPECT_TRUE(npz.contains("f32.npy"));
   EXPECT_FALSE(npz.contains("f33"));
@@ -384,17 +390,25 @@ TEST_P(NpzRoundTrip, LargeMember) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Compression, NpzRoundTrip, ::testing::Values(NpzCompression::stored, NpzCompression::deflate),
-                         [](const auto& test_info) { return test_info.param == NpzCompression::stored ? "stored" : "deflate"; });
+                         [](const auto& test_info) {
+                           return test_info.param == NpzCompression::stored ? "stored" : "deflate";
+                         });
 
 using NpzWriterTest = TempDir;
 
 TEST_F(NpzWriterTest, RejectsBadArrays) {
   NpzWriter writer(dir_ / "bad.npz");
   const std::vector<float> five(5);
-  expect_error_containing([&] { writer.add("x", std::vector<uint64_t>{2, 3}, five); },
-                          "bad.npz: array 'x': 5 values for shape (2, 3), which needs 6");
-  expect_error_containing([&] { writer.add("x", std::vector<uint64_t>{1ull << 40, 1ull << 40}, five); },
-                          "which needs more than 2^64");
+  expect_error_containing(
+      [&] {
+        writer.add("x", std::vector<uint64_t>{2, 3}, five);
+      },
+      "bad.npz: array 'x': 5 values for shape (2, 3), which needs 6");
+  expect_error_containing(
+      [&] {
+        writer.add("x", std::vector<uint64_t>{1ull << 40, 1ull << 40}, five);
+      },
+      "which needs more than 2^64");
   expect_error_containing([&] { writer.add("", std::vector<uint64_t>{5}, five); }, "invalid array name");
   expect_error_containing([&] { writer.add("a/b", std::vector<uint64_t>{5}, five); }, "invalid array name");
   writer.add("x", std::vector<uint64_t>{5}, five);
@@ -405,7 +419,8 @@ TEST_F(NpzWriterTest, RejectsBadArrays) {
   object.header.type = NpyType::object;
   expect_error_containing([&] { writer.add("o", object); }, "object arrays cannot be written");
   NpyArray short_data = raw_array(NpyType::int16, {4}, std::vector<int16_t>{1, 2});
-  expect_error_containing([&] { writer.add("s", short_data); }, "4 bytes of data for shape (4,) of int16, which needs 8");
+  expect_error_containing([&] { writer.add("s", short_data); },
+                          "4 bytes of data for shape (4,) of int16, which needs 8");
   writer.commit();
   expect_error_containing([&] { writer.add("y", std::vector<uint64_t>{5}, five); }, "already committed");
   expect_error_containing([&] { writer.commit(); }, "already committed");
@@ -483,9 +498,9 @@ TEST_P(NumpyFile, EveryDtype) {
   const std::vector<double> signed_values = {-3, -2, -1, 0, 1, 2};
   const std::vector<double> unsigned_values = {0, 1, 2, 3, 4, 5};
   const std::pair<const char*, const char*> dtypes[] = {
-      {"float16", "<f2"}, {"float32", "<f4"}, {"float64", "<f8"}, {"int8", "|i1"},   {"int16", "<i2"},
-      {"int32", "<i4"},   {"int64", "<i8"},   {"uint8", "|u1"},   {"uint16", "<u2"}, {"uint32", "<u4"},
-      {"uint64", "<u8"},
+      {"float16", "<f2"}, {"float32", "<f4"}, {"float64", "<f8"}, {"int8", "|i1"},
+      {"int16", "<i2"},   {"int32", "<i4"},   {"int64", "<i8"},   {"uint8", "|u1"},
+      {"uint16", "<u2"},  {"uint32", "<u4"},  {"uint64", "<u8"},
   };
   for (const auto& [name, descr] : dtypes) {
     const NpyArray a = npz.read(name);
@@ -502,7 +517,8 @@ TEST_P(NumpyFile, EveryDtype) {
   }
   EXPECT_EQ(npy_to_int64(npz.read("bool"), "bool"), (std::vector<int64_t>{1, 0, 1, 0, 1, 0}));
   const NpyArray u8 = npz.read("u8_extremes");
-  expect_error_containing([&] { npy_to_int64(u8, "u8_extremes"); }, "element 1 is 18446744073709551615, over the int64 range");
+  expect_error_containing([&] { npy_to_int64(u8, "u8_extremes"); },
+                          "element 1 is 18446744073709551615, over the int64 range");
   EXPECT_EQ(npy_to_double(u8, "u8")[1], 18446744073709551615.0);
   EXPECT_EQ(npy_to_int64(npz.read("i8_extremes"), "i8"),
             (std::vector<int64_t>{std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max()}));
@@ -560,7 +576,8 @@ TEST(NumpyFiles, Zip64) {
 
 TEST(NumpyFiles, FormatVersions) {
   NpzReader npz = NpzReader::open(kCorpus / "ok_versions.npz");
-  for (const char* name : {"v1", "v2", "v3"}) EXPECT_EQ(npy_to_double(npz.read(name), name), (std::vector<double>{0, 1, 2}));
+  for (const char* name : {"v1", "v2", "v3"})
+    EXPECT_EQ(npy_to_double(npz.read(name), name), (std::vector<double>{0, 1, 2}));
 }
 
 TEST(NumpyFiles, DeflatedRandomDataPassesItsCrc) {
@@ -582,7 +599,8 @@ TEST(NumpyFiles, PlainNpy) {
 TEST(NpzReaderTest, MissingMemberListsWhatIsThere) {
   NpzReader npz = NpzReader::open(kCorpus / "ok_zip64.npz");
   const std::string file = (kCorpus / "ok_zip64.npz").string();
-  expect_error_containing([&] { npz.read("posedirs"); }, file + ": has no member 'posedirs' (it has: stored, deflated)");
+  expect_error_containing([&] { npz.read("posedirs"); },
+                          file + ": has no member 'posedirs' (it has: stored, deflated)");
   expect_error_containing([&] { npz.header("posedirs"); }, "has no member 'posedirs'");
 }
 

@@ -5,9 +5,9 @@
 #include <random>
 
 #include "runtime/math/kabsch.hpp"
+#include "tests/backend_fixture.hpp"
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
-#include "tests/backend_fixture.hpp"
 #include "weights_format/safetensors.hpp"
 
 namespace toho::testing {
@@ -30,8 +30,9 @@ M3 random_rotation(std::mt19937& rng) {
   const double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   for (double& x : q) x /= len;
   const double w = q[0], x = q[1], y = q[2], z = q[3];
-  return {1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w), 2 * (x * y + z * w), 1 - 2 * (x * x + z * z),
-          2 * (y * z - x * w),     2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)};
+  return {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+          2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+          2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
 }
 
 std::array<double, 3> rotate_point(const M3& r, const float* v) {
@@ -41,8 +42,8 @@ std::array<double, 3> rotate_point(const M3& r, const float* v) {
 
 // Six hand markers (palm, five fingertips) of a plausible right hand, in metres.
 std::vector<float> hand_markers() {
-  return {0.00f, 0.00f, 0.00f,   0.04f, -0.02f, 0.06f,  0.09f, -0.01f, 0.02f,
-          0.10f, -0.01f, 0.00f,  0.09f, -0.01f, -0.02f, 0.07f, -0.01f, -0.04f};
+  return {0.00f, 0.00f,  0.00f, 0.04f, -0.02f, 0.06f,  0.09f, -0.01f, 0.02f,
+          0.10f, -0.01f, 0.00f, 0.09f, -0.01f, -0.02f, 0.07f, -0.01f, -0.04f};
 }
 
 class ObjectOpsTest : public BackendTest {
@@ -70,7 +71,8 @@ TEST_P(ObjectOpsTest, BpsMatchesThePyTorchFixture) {
   backend_->bps_encode({2, n, k, k + 9, 5}, {&p, &r, &b, &out});
   const std::vector<float> got = download(out), want = fixture("bps");
   for (uint32_t request = 0; request < 2; ++request) {
-    expect_close(std::span(got).subspan(request * (k + 9) + 5, k), want, 1e-6f, 1e-5f, "bps of request " + std::to_string(request));
+    expect_close(std::span(got).subspan(request * (k + 9) + 5, k), want, 1e-6f, 1e-5f,
+                 "bps of request " + std::to_string(request));
     for (uint32_t c : {0u, 1u, 2u, 3u, 4u, k + 5, k + 8}) EXPECT_EQ(got[request * (k + 9) + c], 0.0f) << "column " << c;
   }
 }
@@ -128,8 +130,8 @@ TEST_P(ObjectOpsTest, ReflectedAndDegenerateMarkerSetsGiveProperRotations) {
   for (uint32_t f = 0; f < 4; ++f) {
     const float* r = &rotations[9 * f];
     for (int k = 0; k < 9; ++k) ASSERT_TRUE(std::isfinite(r[k])) << "frame " << f;
-    const float det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
-                      r[2] * (r[3] * r[7] - r[4] * r[6]);
+    const float det =
+        r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) + r[2] * (r[3] * r[7] - r[4] * r[6]);
     EXPECT_NEAR(det, 1.0f, 1e-5f) << "frame " << f << " is not a proper rotation";
   }
   for (int k = 0; k < 9; ++k) EXPECT_NEAR(rotations[18 + k], k % 4 == 0 ? 1.0f : 0.0f, 1e-6f) << "collapsed hand";
@@ -144,16 +146,28 @@ TEST_P(ObjectOpsTest, ReflectedAndDegenerateMarkerSetsGiveProperRotations) {
 TEST_P(ObjectOpsTest, BadInputsAreNamed) {
   const Tensor small = upload(std::vector<float>(12, 0.0f));
   Tensor out = backend_->create_tensor(64);
-  expect_error_containing([&] { backend_->bps_encode({1, 4, 60, 64, 8}, {&small, &small, &small, &out}); },
-                          "bps_encode: columns 8..68 run past out_row_stride 64");
-  expect_error_containing([&] { backend_->bps_encode({1, 4, 60, 64, 0}, {&small, &small, &small, &out}); },
-                          "operand 'basis'");
+  expect_error_containing(
+      [&] {
+        backend_->bps_encode({1, 4, 60, 64, 8}, {&small, &small, &small, &out});
+      },
+      "bps_encode: columns 8..68 run past out_row_stride 64");
+  expect_error_containing(
+      [&] {
+        backend_->bps_encode({1, 4, 60, 64, 0}, {&small, &small, &small, &out});
+      },
+      "operand 'basis'");
   const std::vector<FramePiece> pieces = {{0, 0, 2}};
   Tensor r = backend_->create_tensor(18), t = backend_->create_tensor(6);
-  expect_error_containing([&] { backend_->object_motion({pieces, 2, 1, 5}, {&small, &small, &r, &t}); },
-                          "marker_stride 5 < 6");
-  expect_error_containing([&] { backend_->object_motion({pieces, 2, 1, 6}, {&small, &small, &r, &t}); },
-                          "operand 'markers'");
+  expect_error_containing(
+      [&] {
+        backend_->object_motion({pieces, 2, 1, 5}, {&small, &small, &r, &t});
+      },
+      "marker_stride 5 < 6");
+  expect_error_containing(
+      [&] {
+        backend_->object_motion({pieces, 2, 1, 6}, {&small, &small, &r, &t});
+      },
+      "operand 'markers'");
 }
 
 TOHO_BOTH_BACKENDS(ObjectOpsTest);

@@ -40,11 +40,16 @@ double distance_to_triangle(const double p[3], const double a[3], const double b
   sub(p, c, cp);
   const double d5 = dot(ab, cp), d6 = dot(ac, cp);
   const double va = d3 * d6 - d5 * d4, vb = d5 * d2 - d1 * d6, vc = d1 * d4 - d3 * d2;
-  if (d1 <= 0 && d2 <= 0) at(0, 0);
-  else if (d3 >= 0 && d4 <= d3) at(1, 0);
-  else if (d6 >= 0 && d5 <= d6) at(0, 1);
-  else if (vc <= 0 && d1 >= 0 && d3 <= 0) at(d1 / (d1 - d3), 0);
-  else if (vb <= 0 && d2 >= 0 && d6 <= 0) at(0, d2 / (d2 - d6));
+  if (d1 <= 0 && d2 <= 0)
+    at(0, 0);
+  else if (d3 >= 0 && d4 <= d3)
+    at(1, 0);
+  else if (d6 >= 0 && d5 <= d6)
+    at(0, 1);
+  else if (vc <= 0 && d1 >= 0 && d3 <= 0)
+    at(d1 / (d1 - d3), 0);
+  else if (vb <= 0 && d2 >= 0 && d6 <= 0)
+    at(0, d2 / (d2 - d6));
   else if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
     const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
     at(1 - w, w);
@@ -65,7 +70,8 @@ double max_distance_to_surface(const ObjectShape& shape) {
     for (size_t t = 0; t < shape.triangle_count(); ++t) {
       double corner[3][3];
       for (int k = 0; k < 3; ++k)
-        for (int d = 0; d < 3; ++d) corner[k][d] = shape.vertices[3 * size_t(shape.triangles[3 * t + size_t(k)]) + size_t(d)];
+        for (int d = 0; d < 3; ++d)
+          corner[k][d] = shape.vertices[3 * size_t(shape.triangles[3 * t + size_t(k)]) + size_t(d)];
       nearest = std::min(nearest, distance_to_triangle(p, corner[0], corner[1], corner[2]));
     }
     worst = std::max(worst, nearest);
@@ -184,8 +190,9 @@ TEST(ObjectFile, OneMetreObjectIsWarnedAbout) {
   ASSERT_EQ(cube.warnings.size(), 1u);
   const std::string& warning = cube.warnings[0];
   EXPECT_EQ(warning.rfind("object 'valid_one_metre_cube' reaches 0.", 0), 0u) << warning;
-  EXPECT_NE(warning.find(" m from its origin; the BPS basis covers 0.15 m, so its far parts are not seen by the goal net"),
-            std::string::npos)
+  EXPECT_NE(
+      warning.find(" m from its origin; the BPS basis covers 0.15 m, so its far parts are not seen by the goal net"),
+      std::string::npos)
       << warning;
   EXPECT_GT(cube.radius, 0.7f);
   EXPECT_LE(cube.radius, 0.8661f);
@@ -226,7 +233,8 @@ INSTANTIATE_TEST_SUITE_P(Corpus, HostileObjectFile, ::testing::ValuesIn(hostile_
 TEST(HostileObjectFile, CorpusCoversEveryCheck) { EXPECT_GE(hostile_cases().size(), 25u); }
 
 TEST(HostileObjectFile, MissingFileNamesThePath) {
-  expect_error_containing([] { load_object("/nonexistent/mug.obj"); }, "/nonexistent/mug.obj: cannot open: no such file");
+  expect_error_containing([] { load_object("/nonexistent/mug.obj"); },
+                          "/nonexistent/mug.obj: cannot open: no such file");
 }
 
 TEST(HostileObjectFile, DirectoryIsNotAnObject) {
@@ -237,28 +245,42 @@ TEST(HostileObjectFile, DirectoryIsNotAnObject) {
 
 TEST(HostileObjectFile, ExtensionIsCaseInsensitive) {
   const std::filesystem::path copy = std::filesystem::path(::testing::TempDir()) / "CUBE.OBJ";
-  std::filesystem::copy_file(kObjectDir + "valid_cube_quads.obj", copy, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(kObjectDir + "valid_cube_quads.obj", copy,
+                             std::filesystem::copy_options::overwrite_existing);
   EXPECT_EQ(load_object(copy).triangle_count(), 12u);
 }
 
 TEST(HostileObjectFile, BadOptionsAreNamed) {
   const std::string cube = kObjectDir + "valid_cube_quads.obj";
-  expect_error_containing([&] { load_object(cube, {.sample_count = 0}); }, "ObjectLoadOptions::sample_count must be in 1..16777216, not 0");
-  expect_error_containing([&] { load_object(cube, {.scale = -1}); }, "ObjectLoadOptions::scale must be a positive finite number");
-  expect_error_containing([&] { load_object(cube, {.scale = NAN}); }, "ObjectLoadOptions::scale must be a positive finite number");
+  expect_error_containing([&] { load_object(cube, {.sample_count = 0}); },
+                          "ObjectLoadOptions::sample_count must be in 1..16777216, not 0");
+  expect_error_containing([&] { load_object(cube, {.scale = -1}); },
+                          "ObjectLoadOptions::scale must be a positive finite number");
+  expect_error_containing([&] { load_object(cube, {.scale = NAN}); },
+                          "ObjectLoadOptions::scale must be a positive finite number");
   // Finite in the file, infinite once scaled.
   const std::filesystem::path large = std::filesystem::path(::testing::TempDir()) / "large.obj";
   std::ofstream(large) << "v 0 0 0\nv 1e30 0 0\nv 0 1 0\nf 1 2 3\n";
   EXPECT_EQ(load_object(large).vertex_count(), 3u);
-  expect_error_containing([&] { load_object(large, {.scale = 1e10f}); }, "vertex 1 is (inf, 0, 0); every coordinate must be finite");
+  expect_error_containing([&] { load_object(large, {.scale = 1e10f}); },
+                          "vertex 1 is (inf, 0, 0); every coordinate must be finite");
 }
 
 // ---- objects from memory ----
 
 TEST(ObjectFromMemory, PointsAreValidated) {
-  expect_error_containing([] { object_from_points("cloud", {}); }, "object 'cloud': has no points; an object needs at least 1");
-  expect_error_containing([] { object_from_points("cloud", {1, 2}); }, "object 'cloud': 2 coordinates is not a whole number of points");
-  expect_error_containing([] { object_from_points("cloud", {0, 0, 0, 1, NAN, 0}); }, "object 'cloud': point 1 is (1, nan, 0); every coordinate must be finite");
+  expect_error_containing([] { object_from_points("cloud", {}); },
+                          "object 'cloud': has no points; an object needs at least 1");
+  expect_error_containing(
+      [] {
+        object_from_points("cloud", {1, 2});
+      },
+      "object 'cloud': 2 coordinates is not a whole number of points");
+  expect_error_containing(
+      [] {
+        object_from_points("cloud", {0, 0, 0, 1, NAN, 0});
+      },
+      "object 'cloud': point 1 is (1, nan, 0); every coordinate must be finite");
   const ObjectShape one = object_from_points("one", {0.03f, 0.04f, 0});
   EXPECT_FLOAT_EQ(one.radius, 0.05f);
   EXPECT_TRUE(one.warnings.empty());
@@ -267,12 +289,28 @@ TEST(ObjectFromMemory, PointsAreValidated) {
 
 TEST(ObjectFromMemory, MeshIsValidated) {
   const std::vector<float> triangle = {0, 0, 0, 0.1f, 0, 0, 0, 0.1f, 0};
-  expect_error_containing([&] { object_from_mesh("m", triangle, {0, 1, 5}); }, "object 'm': triangle 0 uses vertex 5, but there are 3 vertices");
+  expect_error_containing(
+      [&] {
+        object_from_mesh("m", triangle, {0, 1, 5});
+      },
+      "object 'm': triangle 0 uses vertex 5, but there are 3 vertices");
   expect_error_containing([&] { object_from_mesh("m", triangle, {}); }, "object 'm': has no triangles");
-  expect_error_containing([&] { object_from_mesh("m", triangle, {0, 1}); }, "2 triangle indices is not a whole number of triangles");
+  expect_error_containing(
+      [&] {
+        object_from_mesh("m", triangle, {0, 1});
+      },
+      "2 triangle indices is not a whole number of triangles");
   expect_error_containing([&] { object_from_mesh("m", {}, {0, 1, 2}); }, "object 'm': has no vertices");
-  expect_error_containing([&] { object_from_mesh("m", triangle, {0, 1, 1, 2, 2, 2}); }, "its 2 triangles have zero total area");
-  expect_error_containing([&] { object_from_mesh("m", {0, 0, INFINITY, 1, 0, 0, 0, 1, 0}, {0, 1, 2}); }, "object 'm': vertex 0 is (0, 0, inf)");
+  expect_error_containing(
+      [&] {
+        object_from_mesh("m", triangle, {0, 1, 1, 2, 2, 2});
+      },
+      "its 2 triangles have zero total area");
+  expect_error_containing(
+      [&] {
+        object_from_mesh("m", {0, 0, INFINITY, 1, 0, 0, 0, 1, 0}, {0, 1, 2});
+      },
+      "object 'm': vertex 0 is (0, 0, inf)");
 }
 
 TEST(ObjectFromMemory, PointsAreNotRecentred) {
@@ -282,7 +320,8 @@ TEST(ObjectFromMemory, PointsAreNotRecentred) {
   EXPECT_EQ(far.warnings.size(), 2u);
   EXPECT_TRUE(any_warning_contains(far, "object 'far' reaches 1.10 m from its origin"));
   EXPECT_TRUE(any_warning_contains(far, "object 'far' has its centroid 1.0"));
-  EXPECT_TRUE(any_warning_contains(object_from_points("offset", {0.2f, 0, 0, 0.25f, 0, 0}), "has its centroid 0.23 m from its origin"));
+  EXPECT_TRUE(any_warning_contains(object_from_points("offset", {0.2f, 0, 0, 0.25f, 0, 0}),
+                                   "has its centroid 0.23 m from its origin"));
 }
 
 // ---- sampling ----
@@ -314,8 +353,8 @@ TEST(SurfaceSampling, PinnedBitsForOneSeed) {
   const std::vector<float> vertices = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
   const std::vector<float> points = sample_surface_points(vertices, std::vector<uint32_t>{0, 1, 2, 0, 1, 3}, 2, 42);
   const std::vector<float> expected = {0x1.2766f8p-2f, 0, 0x1.c8550ep-4f, 0x1.a5062cp-6f, 0x1.5ac256p-3f, 0};
-  EXPECT_TRUE(same_bits(points, expected)) << points[0] << " " << points[1] << " " << points[2] << " " << points[3] << " "
-                                           << points[4] << " " << points[5];
+  EXPECT_TRUE(same_bits(points, expected))
+      << points[0] << " " << points[1] << " " << points[2] << " " << points[3] << " " << points[4] << " " << points[5];
 }
 
 TEST(SurfaceSampling, FollowsTheArea) {
@@ -331,7 +370,8 @@ TEST(SurfaceSampling, ZeroAreaTrianglesAreNeverPicked) {
   // A degenerate triangle first and last, a real one in the middle, all in the plane z = 0
   // except the degenerate ones' z = 1.
   const std::vector<float> vertices = {0, 0, 1, 1, 0, 1, 2, 0, 1, 0, 0, 0, 0.1f, 0, 0, 0, 0.1f, 0};
-  const std::vector<float> points = sample_surface_points(vertices, std::vector<uint32_t>{0, 1, 2, 3, 4, 5, 2, 1, 0}, 5000, 3);
+  const std::vector<float> points =
+      sample_surface_points(vertices, std::vector<uint32_t>{0, 1, 2, 3, 4, 5, 2, 1, 0}, 5000, 3);
   for (size_t i = 0; i < points.size(); i += 3) ASSERT_EQ(points[i + 2], 0.0f) << "sample " << i / 3;
 }
 
@@ -382,23 +422,25 @@ TEST_P(BuiltinObject, IsClosedOutwardAndAsDocumented) {
 constexpr double kPi = 3.14159265358979323846;
 INSTANTIATE_TEST_SUITE_P(
     All, BuiltinObject,
-    ::testing::Values(
-        BuiltinSize{"box", {{-0.05, -0.03, -0.02}, {0.05, 0.03, 0.02}}, 0.1 * 0.06 * 0.04},
-        // cup: 4 cm outside, 3.6 cm inside, 10 cm tall with a 6 mm bottom; handle: a 5 mm tube
-        // bent through half a circle of 3 cm, reaching x = 0.038 + 0.035.
-        BuiltinSize{"mug", {{-0.04, -0.05, -0.04}, {0.073, 0.05, 0.04}},
-                    kPi * (0.04 * 0.04 * 0.1 - 0.036 * 0.036 * 0.094) + kPi * 0.005 * 0.005 * kPi * 0.03},
-        // bottle and bowl: the volume of their exact profile turned (Pappus), 0.7146 and 0.1965 litres.
-        BuiltinSize{"bottle", {{-0.035, -0.125, -0.035}, {0.035, 0.125, 0.035}}, 0.0007146},
-        BuiltinSize{"bowl", {{-0.08, -0.03, -0.08}, {0.08, 0.03, 0.08}}, 0.0001965},
-        BuiltinSize{"ball", {{-0.03, -0.03, -0.03}, {0.03, 0.03, 0.03}}, 4.0 / 3.0 * kPi * 0.03 * 0.03 * 0.03},
-        BuiltinSize{"crate", {{-0.2, -0.15, -0.15}, {0.2, 0.15, 0.15}}, 0.4 * 0.3 * 0.3}),
+    ::testing::Values(BuiltinSize{"box", {{-0.05, -0.03, -0.02}, {0.05, 0.03, 0.02}}, 0.1 * 0.06 * 0.04},
+                      // cup: 4 cm outside, 3.6 cm inside, 10 cm tall with a 6 mm bottom; handle: a 5 mm tube
+                      // bent through half a circle of 3 cm, reaching x = 0.038 + 0.035.
+                      BuiltinSize{"mug",
+                                  {{-0.04, -0.05, -0.04}, {0.073, 0.05, 0.04}},
+                                  kPi*(0.04 * 0.04 * 0.1 - 0.036 * 0.036 * 0.094) + kPi * 0.005 * 0.005 * kPi * 0.03},
+                      // bottle and bowl: the volume of their exact profile turned (Pappus), 0.7146 and 0.1965 litres.
+                      BuiltinSize{"bottle", {{-0.035, -0.125, -0.035}, {0.035, 0.125, 0.035}}, 0.0007146},
+                      BuiltinSize{"bowl", {{-0.08, -0.03, -0.08}, {0.08, 0.03, 0.08}}, 0.0001965},
+                      BuiltinSize{
+                          "ball", {{-0.03, -0.03, -0.03}, {0.03, 0.03, 0.03}}, 4.0 / 3.0 * kPi * 0.03 * 0.03 * 0.03},
+                      BuiltinSize{"crate", {{-0.2, -0.15, -0.15}, {0.2, 0.15, 0.15}}, 0.4 * 0.3 * 0.3}),
     [](const auto& test_info) { return std::string(test_info.param.name); });
 
 TEST(BuiltinObjects, NamesAndUnknownName) {
   EXPECT_EQ(builtin_object_names(), (std::vector<std::string>{"mug", "bottle", "box", "bowl", "ball", "crate"}));
-  expect_error_containing([] { builtin_object("cup"); },
-                          "unknown built-in object 'cup'; the built-in objects are mug, bottle, box, bowl, ball, crate");
+  expect_error_containing(
+      [] { builtin_object("cup"); },
+      "unknown built-in object 'cup'; the built-in objects are mug, bottle, box, bowl, ball, crate");
 }
 
 TEST(BuiltinObjects, TakeTheOptions) {

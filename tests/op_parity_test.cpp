@@ -199,7 +199,8 @@ class CaseRun {
             std::vector<float> before = {}) {
     std::vector<float> values = download_from(backend_, tensor);
     if (before.empty() && !untouched_rows.empty()) before.assign(values.size(), kUnwritten);
-    outputs_.push_back({std::move(name), std::move(values), row_elements, std::move(untouched_rows), std::move(before)});
+    outputs_.push_back(
+        {std::move(name), std::move(values), row_elements, std::move(untouched_rows), std::move(before)});
   }
   OpOutputs take() { return std::move(outputs_); }
 
@@ -246,8 +247,8 @@ void add_linear_cases(std::vector<OpCase>& table) {
     LinearParams p = linear_shape(batch, rows, in, out);
     p.per_item_weights = p.per_item_bias = true;
     p.activation = act;
-    shapes.push_back({"per_item_" + std::to_string(batch) + "x" + std::to_string(rows) + "x" + std::to_string(in) + "x" +
-                          std::to_string(out) + "_" + to_string(act),
+    shapes.push_back({"per_item_" + std::to_string(batch) + "x" + std::to_string(rows) + "x" + std::to_string(in) +
+                          "x" + std::to_string(out) + "_" + to_string(act),
                       p});
   }
   {
@@ -369,9 +370,10 @@ void add_inr_layer_cases(std::vector<OpCase>& table) {
   // A first layer (γ(τ) alone, K = 0: τ only) on one row.
   add("first_layer_one_row_k0", {{{0, 0, 1}}, 1, 1, 1, 0, 0, 0, 4, 1, Activation::relu});
   // The fixture model's hidden and output layers: 3 pieces of 16 rows, K = 4.
-  add("3_pieces_of_16_x16_k4", {{{0, 0, 16}, {1, 16, 16}, {2, 32, 16}}, 48, 3, 16, 16, 4, 16, 28, 16, Activation::relu});
-  add("output_layer_341_no_activation", {{{0, 0, 16}, {1, 16, 16}, {2, 32, 16}}, 48, 3, 341, 16, 4, 16, 28, 344,
-                                         Activation::none});
+  add("3_pieces_of_16_x16_k4",
+      {{{0, 0, 16}, {1, 16, 16}, {2, 32, 16}}, 48, 3, 16, 16, 4, 16, 28, 16, Activation::relu});
+  add("output_layer_341_no_activation",
+      {{{0, 0, 16}, {1, 16, 16}, {2, 32, 16}}, 48, 3, 341, 16, 4, 16, 28, 344, Activation::none});
   // Ragged pieces out of row order, one sequence twice, uncovered rows; K = 8 (phases up to
   // 2^7 π τ); 37 outputs (not a multiple of the tile), every stride longer than its row.
   add("ragged_uncovered_rows_x28_k8_out37",
@@ -420,7 +422,8 @@ OpOutputs run_inr_output(Backend& backend, const InrOutputCase& c) {
     const std::vector<float> piece_tau = p.rows > 1 ? tau_uniform(p.rows) : std::vector<float>{0.3f};
     std::copy(piece_tau.begin(), piece_tau.end(), tau.begin() + p.first_row);
   }
-  const Tensor y_t = run.input(y), tau_t = run.input(tau), keys_t = run.input(keys), key_t = run.input(key_translations);
+  const Tensor y_t = run.input(y), tau_t = run.input(tau), keys_t = run.input(keys),
+               key_t = run.input(key_translations);
   Tensor rotations = run.output(uint64_t{c.rows} * c.joints * 9), translations = run.output(uint64_t{c.rows} * 3);
   Tensor contacts = run.output(std::max(uint64_t{c.rows} * c.contacts, uint64_t{1}));
   InrOutputParams p;
@@ -804,7 +807,8 @@ OpOutputs run_refine_pose(Backend& backend, const RefineCase& c) {
   const Tensor contacts = run.input(s.contacts), time = run.input(s.time), touch = run.input(s.touch_objects);
   const Tensor sampler = run.input(restride(s.sampler_out, 9, c.sampler_stride)), points = run.input(s.object_points);
   Tensor rotations = run.input(s.rotations), translations = run.input(s.translations);
-  Tensor plan = run.output(uint64_t{s.rows} * kRefinePlan), summary = run.output(uint64_t{s.sequences} * kRefineSummary);
+  Tensor plan = run.output(uint64_t{s.rows} * kRefinePlan),
+         summary = run.output(uint64_t{s.sequences} * kRefineSummary);
   const RefinePoseParams params{s.pieces,         s.rows, s.sequences, marker_stride, c.object_points ? s.points : 0u,
                                 c.sampler_stride, {},     c.settings};
   backend.refine_pose(params, {&joints, &transforms, &markers, &contacts, &time, &touch, &sampler, &points, &rotations,
@@ -917,9 +921,9 @@ void expect_parity(const OpCase& c, const OpOutput& cpu, const OpOutput& vulkan)
             << std::setprecision(3) << largest_difference << "; closest to the tolerance: " << element_at(cpu, worst)
             << ", cpu " << want << ", vulkan " << got << ", " << worst_fraction << " of it\n";
   EXPECT_LE(worst_fraction, 1.0) << c.op << " " << c.shape << ": " << cpu.name << " " << element_at(cpu, worst)
-                               << std::setprecision(9) << ": cpu " << want << ", vulkan " << got << ", |difference| "
-                               << std::setprecision(3) << std::fabs(got - want) << " > " << tol.abs << " + " << tol.rel
-                               << " * |cpu|";
+                                 << std::setprecision(9) << ": cpu " << want << ", vulkan " << got << ", |difference| "
+                                 << std::setprecision(3) << std::fabs(got - want) << " > " << tol.abs << " + "
+                                 << tol.rel << " * |cpu|";
 }
 
 class OpParity : public VulkanTest, public ::testing::WithParamInterface<OpCase> {};

@@ -39,7 +39,8 @@ inline BodyModel random_body(uint32_t vertex_count, uint32_t seed, bool correcti
     double sum = 0;
     std::vector<double> w(count);
     for (auto& x : w) sum += (x = 0.1 + 0.5 * (1.0 + u(rng)));
-    for (uint32_t i = 0; i < count; ++i) body.skin_weights[size_t{v} * kBodyJoints + joints[i]] = static_cast<float>(w[i] / sum);
+    for (uint32_t i = 0; i < count; ++i)
+      body.skin_weights[size_t{v} * kBodyJoints + joints[i]] = static_cast<float>(w[i] / sum);
   }
   for (uint32_t t = 0; t + 2 < vertex_count; ++t) body.faces.insert(body.faces.end(), {t, t + 1, t + 2});
   body.markers.right_palm = 1;

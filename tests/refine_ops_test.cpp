@@ -27,7 +27,8 @@ Refined refine(Backend& backend, const RefineScene& s, RefineSettings settings =
   auto up = [&](std::span<const float> v) { return upload_to(backend, v); };
   auto down = [&](const Tensor& t) { return download_from(backend, t); };
   const Tensor joints = up(s.joints), transforms = up(s.transforms), markers = up(s.markers), contacts = up(s.contacts),
-               time = up(s.time), touch = up(s.touch_objects), sampler = up(s.sampler_out), points = up(s.object_points);
+               time = up(s.time), touch = up(s.touch_objects), sampler = up(s.sampler_out),
+               points = up(s.object_points);
   Tensor rotations = up(s.rotations), translations = up(s.translations);
   Tensor plan = backend.create_tensor(uint64_t{s.rows} * kRefinePlan);
   Tensor summary = backend.create_tensor(uint64_t{s.sequences} * kRefineSummary);
@@ -40,15 +41,17 @@ Refined refine(Backend& backend, const RefineScene& s, RefineSettings settings =
   for (const RefinePiece& p : s.pieces) {
     pieces.push_back({p.sequence, p.first_row, p.approach_rows + p.manipulation_rows});
     pieces.push_back({p.sequence, p.grid_first, 2 * p.grid_rows});
-    if (p.manipulation_rows > 0) manipulation.push_back({p.sequence, p.first_row + p.approach_rows, p.manipulation_rows});
+    if (p.manipulation_rows > 0)
+      manipulation.push_back({p.sequence, p.first_row + p.approach_rows, p.manipulation_rows});
   }
   const BodyFrames posed = rig.pose(shapes, pieces, s.rows, rotations, translations);
   Tensor object_rotations = backend.create_tensor(uint64_t{s.rows} * 9);
   Tensor object_translations = backend.create_tensor(uint64_t{s.rows} * 3);
   backend.attach_object({manipulation, s.rows, s.sequences, 21},
                         {&posed.joints, &posed.transforms, &touch, &object_rotations, &object_translations});
-  return {down(rotations), down(translations), down(plan),    down(summary),        down(object_rotations),
-          down(object_translations), down(posed.joints), down(posed.transforms), down(posed.markers)};
+  return {down(rotations),    down(translations),     down(plan),
+          down(summary),      down(object_rotations), down(object_translations),
+          down(posed.joints), down(posed.transforms), down(posed.markers)};
 }
 
 glm::vec3 at3(const std::vector<float>& v, uint64_t i) { return {v[3 * i], v[3 * i + 1], v[3 * i + 2]}; }
@@ -72,7 +75,8 @@ TEST_P(RefineOpsTest, PlantedFeetStayOnTheirPinsAndAboveTheFloor) {
       const uint32_t row = p.first_row + i;
       for (uint32_t foot = 0; foot < 2; ++foot) {
         float lowest = 1e30f;
-        for (uint32_t k = 0; k < 4; ++k) lowest = std::min(lowest, r.markers[(uint64_t{row} * s.marker_stride + 6 + 2 * k + foot) * 3 + 1]);
+        for (uint32_t k = 0; k < 4; ++k)
+          lowest = std::min(lowest, r.markers[(uint64_t{row} * s.marker_stride + 6 + 2 * k + foot) * 3 + 1]);
         EXPECT_GT(lowest, -2e-3f) << "row " << row << " foot " << foot << ": below the floor";
         const float* plan = &r.plan[uint64_t{row} * kRefinePlan + 4 * foot];
         if (plan[2] != 1.0f) continue;
@@ -104,7 +108,8 @@ TEST_P(RefineOpsTest, ThePalmReachesTheObjectWhichIsRigidInTheWristAndEndsAtItsT
     const glm::vec3 palm = at3(r.markers, uint64_t{touch} * s.marker_stride);
     float nearest = 1e30f;
     for (uint32_t k = 0; k < s.points; ++k) {
-      nearest = std::min(nearest, glm::length(r_obj * at3(s.object_points, uint64_t{p.sequence} * s.points + k) + t_obj - palm));
+      nearest = std::min(nearest,
+                         glm::length(r_obj * at3(s.object_points, uint64_t{p.sequence} * s.points + k) + t_obj - palm));
     }
     EXPECT_LT(nearest, 3e-3f) << at << ": the palm at touch";
     EXPECT_GT(r.summary[8 * p.sequence + 3], 0.02f) << at << ": there was a gap to close";
@@ -112,7 +117,8 @@ TEST_P(RefineOpsTest, ThePalmReachesTheObjectWhichIsRigidInTheWristAndEndsAtItsT
     glm::vec3 first_local(0.0f);
     for (uint32_t row = touch; row <= last; ++row) {
       const glm::mat3 w = wrist_rotation(r.transforms, row);
-      const glm::vec3 local = glm::transpose(w) * (at3(r.object_translations, row) - at3(r.joints, uint64_t{row} * J + 21));
+      const glm::vec3 local =
+          glm::transpose(w) * (at3(r.object_translations, row) - at3(r.joints, uint64_t{row} * J + 21));
       if (row == touch) first_local = local;
       EXPECT_LT(glm::length(local - first_local), 1e-5f) << at << " row " << row << ": the object drifts in the wrist";
     }
@@ -125,7 +131,8 @@ TEST_P(RefineOpsTest, ThePalmReachesTheObjectWhichIsRigidInTheWristAndEndsAtItsT
     // Where the wrist must be for that (the residual spread about the wrist, as refine_pose does):
     // reached within the arm's length, else the arm stretched straight towards it.
     const glm::vec3 gap(r.summary[8 * p.sequence], r.summary[8 * p.sequence + 1], r.summary[8 * p.sequence + 2]);
-    const glm::vec3 p_1 = at3(s.joints, uint64_t{touch} * J + 21) + gap, p_n = at3(s.joints, uint64_t{last} * J + 21) + gap;
+    const glm::vec3 p_1 = at3(s.joints, uint64_t{touch} * J + 21) + gap,
+                    p_n = at3(s.joints, uint64_t{last} * J + 21) + gap;
     const glm::mat3 carry = wrist_rotation(s.transforms, last) * glm::transpose(wrist_rotation(s.transforms, touch));
     const glm::vec3 carried = carry * (t_obj - p_1) + p_n;
     const glm::vec3 wrist_wanted = target_t - target_r * glm::transpose(carry * r_obj) * (carried - p_n);
@@ -133,7 +140,8 @@ TEST_P(RefineOpsTest, ThePalmReachesTheObjectWhichIsRigidInTheWristAndEndsAtItsT
     const float arm = glm::length(at3(s.joints, uint64_t{last} * J + 19) - at3(s.joints, uint64_t{last} * J + 17)) +
                       glm::length(at3(s.joints, uint64_t{last} * J + 21) - at3(s.joints, uint64_t{last} * J + 19));
     const glm::mat3 final_r = runtime::from_rows(&r.object_rotations[9 * uint64_t{last}]);
-    EXPECT_LT(runtime::rotation_angle_degrees(target_r * glm::transpose(final_r)), 0.5f) << at << ": the final rotation";
+    EXPECT_LT(runtime::rotation_angle_degrees(target_r * glm::transpose(final_r)), 0.5f)
+        << at << ": the final rotation";
     if (glm::length(wrist_wanted - shoulder) < 0.98f * arm) {
       ++reachable;
       EXPECT_LT(glm::length(at3(r.object_translations, last) - target_t), 3e-3f) << at << ": the final position";
@@ -159,9 +167,10 @@ TEST_P(RefineOpsTest, BadCallsAreNamed) {
                contacts = upload(s.contacts), time = upload(s.time), touch = upload(s.touch_objects),
                sampler = upload(s.sampler_out), points = upload(s.object_points);
   Tensor rotations = upload(s.rotations), translations = upload(s.translations);
-  Tensor plan = backend_->create_tensor(uint64_t{s.rows} * kRefinePlan), summary = backend_->create_tensor(kRefineSummary);
-  const RefinePoseOperands ops{&joints, &transforms, &markers, &contacts, &time, &touch, &sampler, &points,
-                               &rotations, &translations, &plan, &summary};
+  Tensor plan = backend_->create_tensor(uint64_t{s.rows} * kRefinePlan),
+         summary = backend_->create_tensor(kRefineSummary);
+  const RefinePoseOperands ops{&joints,  &transforms, &markers,   &contacts,     &time, &touch,
+                               &sampler, &points,     &rotations, &translations, &plan, &summary};
   auto call = [&](RefinePoseParams p) { backend_->refine_pose(p, ops); };
   const RefinePoseParams good{s.pieces, s.rows, 1, s.marker_stride, s.points, 9, {}, {}};
   RefinePoseParams p = good;
@@ -192,7 +201,9 @@ TEST_P(RefineOpsTest, BadCallsAreNamed) {
   Tensor small = backend_->create_tensor(4);
   const std::vector<FramePiece> manipulation = {{0, 3, 2}};
   expect_error_containing(
-      [&] { backend_->attach_object({manipulation, s.rows, 1, 21}, {&joints, &transforms, &touch, &small, &translations}); },
+      [&] {
+        backend_->attach_object({manipulation, s.rows, 1, 21}, {&joints, &transforms, &touch, &small, &translations});
+      },
       "attach_object: operand 'rotations'");
 }
 

@@ -64,8 +64,8 @@ inline RefineScene make_refine_scene(const std::vector<std::pair<uint32_t, uint3
     s.time.push_back(t);
     std::vector<float> pose = stand;
     for (uint32_t j : {1u, 2u, 4u, 5u, 17u, 19u, 21u}) {
-      const Matrix3 wobble = rotation_from_axis_angle({0.15f * std::sin(4.0f * t + phase[q] + static_cast<float>(j)), 0.0f,
-                                                       0.1f * std::cos(3.0f * t + static_cast<float>(j))});
+      const Matrix3 wobble = rotation_from_axis_angle({0.15f * std::sin(4.0f * t + phase[q] + static_cast<float>(j)),
+                                                       0.0f, 0.1f * std::cos(3.0f * t + static_cast<float>(j))});
       std::copy(wobble.begin(), wobble.end(), pose.begin() + 9 * j);
     }
     s.rotations.insert(s.rotations.end(), pose.begin(), pose.end());
@@ -81,7 +81,8 @@ inline RefineScene make_refine_scene(const std::vector<std::pair<uint32_t, uint3
   const BodyShapes shapes = rig.shape(up(s.betas), s.sequences, false);
   std::vector<FramePiece> pieces;
   for (const RefinePiece& p : s.pieces) {
-    if (p.approach_rows + p.manipulation_rows > 0) pieces.push_back({p.sequence, p.first_row, p.approach_rows + p.manipulation_rows});
+    if (p.approach_rows + p.manipulation_rows > 0)
+      pieces.push_back({p.sequence, p.first_row, p.approach_rows + p.manipulation_rows});
     pieces.push_back({p.sequence, p.grid_first, 2 * p.grid_rows});
   }
   const BodyFrames posed = rig.pose(shapes, pieces, s.rows, up(s.rotations), up(s.translations));

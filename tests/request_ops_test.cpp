@@ -5,8 +5,8 @@
 #include <random>
 
 #include "runtime/math/motion_math.hpp"
-#include "tests/expect_error.hpp"
 #include "tests/backend_fixture.hpp"
+#include "tests/expect_error.hpp"
 
 namespace toho::testing {
 namespace {
@@ -42,7 +42,8 @@ Inputs random_inputs(uint32_t requests, uint32_t goal_stride, std::mt19937& rng)
     const auto start = random_6d(rng, kJoints);
     in.start.insert(in.start.end(), start.begin(), start.end());
     in.start.insert(in.start.end(), {2 * u(rng), 0.1f * u(rng), 2 * u(rng)});
-    for (uint32_t j = 0; j < kJoints; ++j) in.rest_joints.insert(in.rest_joints.end(), {0.1f * u(rng), 0.2f * u(rng), 0.1f * u(rng)});
+    for (uint32_t j = 0; j < kJoints; ++j)
+      in.rest_joints.insert(in.rest_joints.end(), {0.1f * u(rng), 0.2f * u(rng), 0.1f * u(rng)});
   }
   in.goal_input.assign(2ull * requests * goal_stride, 5.0f);
   for (uint32_t row = 0; row < 2 * requests; ++row) {
@@ -68,7 +69,8 @@ Outputs run(Backend& backend, const Inputs& in, uint32_t goal_stride) {
                start = up(in.start), rest = up(in.rest_joints);
   Tensor goal_input = up(in.goal_input), bps_rotations = backend.create_tensor(2ull * n * 9);
   backend.object_placement({n, 10, goal_stride, 4}, {&sampler_out, &initial, &goal_input, &bps_rotations});
-  Tensor x_h = backend.create_tensor(2ull * n * (12 * kJoints + 3)), key_rotations = backend.create_tensor(2ull * n * 2 * kJoints * 9),
+  Tensor x_h = backend.create_tensor(2ull * n * (12 * kJoints + 3)),
+         key_rotations = backend.create_tensor(2ull * n * 2 * kJoints * 9),
          key_translations = backend.create_tensor(2ull * n * 6), frames = backend.create_tensor(2ull * n * 4);
   backend.segment_keyframes({n, kJoints, goal_stride},
                             {&goal_out, &start, &rest, &x_h, &key_rotations, &key_translations, &frames});
@@ -96,7 +98,8 @@ TEST_P(RequestOpsTest, TheFramesHaveTheirKnownAnswersAndRoundTrip) {
     for (uint32_t r = 0; r < n; ++r) {
       // object_placement: t_final = t_init + t_off at column 4 of the task row only.
       for (int c = 0; c < 3; ++c) {
-        EXPECT_FLOAT_EQ(a.goal_input[(n + r) * goal_stride + 4 + c], in.initial[12 * r + 9 + c] + in.sampler_out[10 * r + c]);
+        EXPECT_FLOAT_EQ(a.goal_input[(n + r) * goal_stride + 4 + c],
+                        in.initial[12 * r + 9 + c] + in.sampler_out[10 * r + c]);
         EXPECT_EQ(a.goal_input[r * goal_stride + 4 + c], 5.0f) << "a touch row was written";
       }
     }
@@ -108,7 +111,8 @@ TEST_P(RequestOpsTest, TheFramesHaveTheirKnownAnswersAndRoundTrip) {
       EXPECT_NEAR(t1[0] + pelvis[0], 0.0f, 1e-5f) << "segment " << s;
       EXPECT_NEAR(t1[2] + pelvis[2], 0.0f, 1e-5f) << "segment " << s;
       const float* root = &a.key_rotations[(uint64_t{s} * 2) * kJoints * 9];
-      EXPECT_NEAR(root[2 * 3 + 2] / std::hypot(root[2], root[8]), 1.0f, 1e-5f) << "segment " << s << " does not face +z";
+      EXPECT_NEAR(root[2 * 3 + 2] / std::hypot(root[2], root[8]), 1.0f, 1e-5f)
+          << "segment " << s << " does not face +z";
       EXPECT_NEAR(root[2], 0.0f, 1e-5f) << "segment " << s;
       // Back in the canonical frame: the keyframes as given (decoded).
       const bool approach = s < n;
@@ -134,15 +138,27 @@ TEST(RequestOpsErrors, BadInputsAreNamed) {
   auto cpu = make_cpu_backend();
   const Tensor small = cpu->create_tensor(8);
   Tensor out = cpu->create_tensor(8);
-  expect_error_containing([&] { cpu->object_placement({1, 8, 10, 2}, {&small, &small, &out, &out}); },
-                          "object_placement: sampler_row_stride 8 < 9");
-  expect_error_containing([&] { cpu->object_placement({1, 9, 10, 8}, {&small, &small, &out, &out}); },
-                          "goal_t_column + 3 runs past goal_row_stride");
-  expect_error_containing([&] { cpu->segment_keyframes({1, kJoints, 100}, {&small, &small, &small, &out, &out, &out, &out}); },
-                          "goal_row_stride 100 < 6 joints + 3");
+  expect_error_containing(
+      [&] {
+        cpu->object_placement({1, 8, 10, 2}, {&small, &small, &out, &out});
+      },
+      "object_placement: sampler_row_stride 8 < 9");
+  expect_error_containing(
+      [&] {
+        cpu->object_placement({1, 9, 10, 8}, {&small, &small, &out, &out});
+      },
+      "goal_t_column + 3 runs past goal_row_stride");
+  expect_error_containing(
+      [&] {
+        cpu->segment_keyframes({1, kJoints, 100}, {&small, &small, &small, &out, &out, &out, &out});
+      },
+      "goal_row_stride 100 < 6 joints + 3");
   const std::vector<FramePiece> pieces = {{2, 0, 1}};
-  expect_error_containing([&] { cpu->segment_to_canonical({pieces, 1, 1, kJoints}, {&small, &small, &out, &out}); },
-                          "piece 0 uses sequence 2 of 2");
+  expect_error_containing(
+      [&] {
+        cpu->segment_to_canonical({pieces, 1, 1, kJoints}, {&small, &small, &out, &out});
+      },
+      "piece 0 uses sequence 2 of 2");
 }
 
 }  // namespace

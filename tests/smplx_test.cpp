@@ -1,10 +1,10 @@
 // SMPL-X release files through the real loader: synthetic files with exactly the public
 // schema (python/tools/make_synthetic_smplx.py, written by the ctest fixture smplx.synthetic),
 // and broken ones written here, each with the error the user gets.
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "tests/expect_close.hpp"
 #include "tests/expect_error.hpp"
@@ -18,7 +18,8 @@ const std::filesystem::path kSynthetic = TOHO_SYNTHETIC_SMPLX_DIR;
 std::filesystem::path synthetic(const std::string& name) {
   const auto path = kSynthetic / name;
   if (!std::filesystem::exists(path)) {
-    throw Error(path.string() + " is missing: ctest's smplx.synthetic fixture writes it (needs /usr/bin/python3 with numpy)");
+    throw Error(path.string() +
+                " is missing: ctest's smplx.synthetic fixture writes it (needs /usr/bin/python3 with numpy)");
   }
   return path;
 }
@@ -143,7 +144,8 @@ class BrokenSmplx : public ::testing::Test {
     }
     if (skip != "kintree_table") {
       std::vector<int64_t> kintree(2 * kBodyJoints);
-      for (uint32_t j = 0; j < kBodyJoints; ++j) kintree[j] = j == 0 ? 4294967295ll : kSmplxParents[j], kintree[kBodyJoints + j] = j;
+      for (uint32_t j = 0; j < kBodyJoints; ++j)
+        kintree[j] = j == 0 ? 4294967295ll : kSmplxParents[j], kintree[kBodyJoints + j] = j;
       if (override_key == "kintree_table") kintree[22] = 12;
       npz.add("kintree_table", std::vector<uint64_t>{2, kBodyJoints}, std::span<const int64_t>(kintree));
     }
@@ -155,13 +157,26 @@ class BrokenSmplx : public ::testing::Test {
 
 TEST_F(BrokenSmplx, ErrorsNameTheKeyAndTheFile) {
   expect_error_containing([&] { load_smplx(write(120, "posedirs")); }, "SMPLX_MALE.npz: key 'posedirs' is missing");
-  expect_error_containing([&] { load_smplx(write(120, "", "shapedirs", {120, 3})); },
-                          "SMPLX_MALE.npz: key 'shapedirs' has shape (120, 3), expected (120, 3, shapes)");
-  expect_error_containing([&] { load_smplx(write(120, "", "shapedirs", {120, 3, 4})); },
-                          "key 'shapedirs' has 4 shape directions, the engine needs 10");
-  expect_error_containing([&] { load_smplx(write(120, "", "J_regressor", {24, 120})); },
-                          "key 'J_regressor' has shape (24, 120), expected (55, 120), dense");
-  expect_error_containing([&] { load_smplx(write(120, "", "weights", {120, 52})); }, "key 'weights' has shape (120, 52)");
+  expect_error_containing(
+      [&] {
+        load_smplx(write(120, "", "shapedirs", {120, 3}));
+      },
+      "SMPLX_MALE.npz: key 'shapedirs' has shape (120, 3), expected (120, 3, shapes)");
+  expect_error_containing(
+      [&] {
+        load_smplx(write(120, "", "shapedirs", {120, 3, 4}));
+      },
+      "key 'shapedirs' has 4 shape directions, the engine needs 10");
+  expect_error_containing(
+      [&] {
+        load_smplx(write(120, "", "J_regressor", {24, 120}));
+      },
+      "key 'J_regressor' has shape (24, 120), expected (55, 120), dense");
+  expect_error_containing(
+      [&] {
+        load_smplx(write(120, "", "weights", {120, 52}));
+      },
+      "key 'weights' has shape (120, 52)");
   expect_error_containing([&] { load_smplx(write(120, "", "f")); }, "key 'f' names vertex 125 of 120");
   expect_error_containing([&] { load_smplx(write(120, "", "kintree_table")); },
                           "joint 22 (jaw) has parent 12, SMPL-X's is 15");
@@ -170,9 +185,7 @@ TEST_F(BrokenSmplx, ErrorsNameTheKeyAndTheFile) {
   expect_error_containing([&] { load_smplx(dir_ / "absent.npz"); }, "absent.npz");
 }
 
-TEST_F(BrokenSmplx, TheGenderComesFromTheFileName) {
-  EXPECT_EQ(load_smplx(write(9000)).gender, "male");
-}
+TEST_F(BrokenSmplx, TheGenderComesFromTheFileName) { EXPECT_EQ(load_smplx(write(9000)).gender, "male"); }
 
 TEST_F(BrokenSmplx, MarkerFilesOverrideAndReportTheirErrors) {
   const auto model = write(9000);

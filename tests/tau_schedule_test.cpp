@@ -76,12 +76,14 @@ TEST(TauDuration, CountsIncludeBothEndpoints) {
 TEST(TauDuration, RejectsBadValues) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  expect_error_containing([] { tau_from_duration(0.0, 30.0); }, "tau_from_duration: seconds is 0, needs a finite value > 0");
+  expect_error_containing([] { tau_from_duration(0.0, 30.0); },
+                          "tau_from_duration: seconds is 0, needs a finite value > 0");
   expect_error_containing([] { tau_from_duration(-1.0, 30.0); }, "seconds is -1");
   expect_error_containing([&] { tau_from_duration(nan, 30.0); }, "seconds is nan");
   expect_error_containing([&] { tau_from_duration(2.0, inf); }, "fps is inf");
   expect_error_containing([] { tau_from_duration(2.0, 0.0); }, "fps is 0");
-  expect_error_containing([] { tau_from_duration(1e6, 30.0); }, "1e+06 s at 30 fps gives 30000001 frames, over the 10000000 limit");
+  expect_error_containing([] { tau_from_duration(1e6, 30.0); },
+                          "1e+06 s at 30 fps gives 30000001 frames, over the 10000000 limit");
   expect_error_containing([] { tau_from_duration(1e300, 1e300); }, "frames, over the 10000000 limit");
 }
 
@@ -206,7 +208,11 @@ TEST(TauExplicit, ConvertsAndValidates) {
   const std::vector<double> values = {0.5, 0.0, 1.0, 0.25};  // any order
   EXPECT_EQ(tau_explicit(values), (std::vector<float>{0.5f, 0.0f, 1.0f, 0.25f}));
   expect_error_containing([] { tau_explicit({}); }, "tau_explicit: no values");
-  expect_error_containing([] { tau_explicit(std::vector<double>{0.0, 1.0 + 1e-12}); }, "value 1 is 1.000000000001, outside [0, 1]");
+  expect_error_containing(
+      [] {
+        tau_explicit(std::vector<double>{0.0, 1.0 + 1e-12});
+      },
+      "value 1 is 1.000000000001, outside [0, 1]");
   expect_error_containing([] { tau_explicit(std::vector<double>{0.0, 1e300}); }, "value 1 is 1e+300, outside [0, 1]");
   expect_error_containing([] { tau_explicit(std::vector<double>{-0.5}); }, "value 0 is -0.5, outside [0, 1]");
   expect_error_containing([] { tau_explicit(std::vector<double>{0.0, 0.5, std::nan("")}); }, "value 2 is NaN");
@@ -216,13 +222,15 @@ TEST(ValidateTau, NamesWhatIndexAndValue) {
   std::vector<float> tau(10, 0.5f);
   validate_tau(tau, "ok");
   tau[7] = 1.5f;
-  expect_error_containing([&] { validate_tau(tau, "tau for segment 2"); }, "tau for segment 2: value 7 is 1.5, outside [0, 1]");
+  expect_error_containing([&] { validate_tau(tau, "tau for segment 2"); },
+                          "tau for segment 2: value 7 is 1.5, outside [0, 1]");
   tau[7] = -0.25f;
   expect_error_containing([&] { validate_tau(tau, "tau for segment 2"); }, "value 7 is -0.25, outside [0, 1]");
   tau[7] = std::numeric_limits<float>::infinity();
   expect_error_containing([&] { validate_tau(tau, "x"); }, "x: value 7 is inf, outside [0, 1]");
   tau[7] = std::nanf("");
-  expect_error_containing([&] { validate_tau(tau, "tau for segment 2"); }, "tau for segment 2: value 7 is NaN, not a number in [0, 1]");
+  expect_error_containing([&] { validate_tau(tau, "tau for segment 2"); },
+                          "tau for segment 2: value 7 is NaN, not a number in [0, 1]");
   expect_error_containing([] { validate_tau({}, "tau for segment 0"); }, "tau for segment 0: no values");
   // Exactly 0 and 1 are inside; order is free.
   validate_tau(std::vector<float>{1.0f, 0.0f, 1.0f}, "bounds");

@@ -74,7 +74,10 @@ TEST(DType, BFloat16RoundsToNearestEven) {
 
 TEST(Safetensors, WriterOutputParsesBackWithEveryByte) {
   std::vector<weights::TensorToWrite> tensors;
-  tensors.push_back({"b.half", DType::f16, {3}, {std::byte{1}, std::byte{2}, std::byte{3}, std::byte{4}, std::byte{5}, std::byte{6}}});
+  tensors.push_back({"b.half",
+                     DType::f16,
+                     {3},
+                     {std::byte{1}, std::byte{2}, std::byte{3}, std::byte{4}, std::byte{5}, std::byte{6}}});
   tensors.push_back({"a.float", DType::f32, {2, 1}, std::vector<std::byte>(8, std::byte{7})});
   tensors.push_back({"c.brain", DType::bf16, {1}, {std::byte{9}, std::byte{10}}});
   tensors.push_back({"d.empty", DType::f32, {0, 5}, {}});
@@ -98,11 +101,17 @@ TEST(Safetensors, WriterOutputParsesBackWithEveryByte) {
 }
 
 TEST(Safetensors, WriterRejectsInconsistentTensors) {
-  expect_error_containing([] { weights::serialize_safetensors({{"a", DType::f32, {3}, std::vector<std::byte>(8)}}, {}); },
-                          "tensor 'a' has 8 bytes, its shape and dtype need 12");
-  expect_error_containing([] {
-    weights::serialize_safetensors({{"a", DType::f32, {1}, std::vector<std::byte>(4)}, {"a", DType::f32, {1}, std::vector<std::byte>(4)}}, {});
-  }, "given twice");
+  expect_error_containing(
+      [] {
+        weights::serialize_safetensors({{"a", DType::f32, {3}, std::vector<std::byte>(8)}}, {});
+      },
+      "tensor 'a' has 8 bytes, its shape and dtype need 12");
+  expect_error_containing(
+      [] {
+        weights::serialize_safetensors(
+            {{"a", DType::f32, {1}, std::vector<std::byte>(4)}, {"a", DType::f32, {1}, std::vector<std::byte>(4)}}, {});
+      },
+      "given twice");
 }
 
 TEST(Manifest, PresetsRoundTripThroughJson) {
@@ -134,7 +143,8 @@ TEST(Manifest, ErrorsNameTheKey) {
   };
   expect_error_containing(with([](auto& j) { j["inbetween"].erase("width"); }), "manifest: inbetween.width is missing");
   expect_error_containing(with([](auto& j) { j["inbetween"]["width"] = -3; }), "inbetween.width must be an integer");
-  expect_error_containing(with([](auto& j) { j["inbetween"]["contact_head"] = "yes"; }), "contact_head must be true or false");
+  expect_error_containing(with([](auto& j) { j["inbetween"]["contact_head"] = "yes"; }),
+                          "contact_head must be true or false");
   expect_error_containing(with([](auto& j) { j["goal_tasks"] = {"lift", "pass"}; }), "goal_tasks must be [\"touch\"]");
   expect_error_containing(with([](auto& j) { j["tasks"] = {"lift", "lift"}; }), "tasks has a name twice");
   expect_error_containing(with([](auto& j) { j["version"] = 2; }), "version 2 is not supported");
@@ -191,7 +201,8 @@ TEST(Manifest, EnvelopeErrorsNameTheKey) {
     return [text] { ModelManifest::from_json(text); };
   };
   const std::string range = "must be [min, max], two finite numbers with min <= max, found ";
-  expect_error_containing(with_envelope(R"({"object_distance": [4.0, 0.4]})"), "manifest: envelope.object_distance " + range + "[4.0,0.4]");
+  expect_error_containing(with_envelope(R"({"object_distance": [4.0, 0.4]})"),
+                          "manifest: envelope.object_distance " + range + "[4.0,0.4]");
   // Non-finite bounds: JSON has no such numbers; the parser refuses an overflow and python's NaN.
   expect_error_containing(with_envelope(R"({"object_size": [0.1, 1e999]})"), "manifest: not valid JSON: ");
   expect_error_containing(with_envelope(R"({"betas": [-2, NaN]})"), "manifest: not valid JSON: ");
@@ -199,7 +210,8 @@ TEST(Manifest, EnvelopeErrorsNameTheKey) {
   expect_error_containing(with_envelope(R"({"object_height": [0, 1, 2]})"), "envelope.object_height " + range);
   expect_error_containing(with_envelope(R"({"object_azimuth": "-90,90"})"), "envelope.object_azimuth " + range);
   expect_error_containing(with_envelope(R"({"object_azimuth": [-90, "90"]})"), "envelope.object_azimuth " + range);
-  expect_error_containing(with_envelope(R"({"object_azimuth": {"min": -90, "max": 90}})"), "envelope.object_azimuth " + range);
+  expect_error_containing(with_envelope(R"({"object_azimuth": {"min": -90, "max": 90}})"),
+                          "envelope.object_azimuth " + range);
   expect_error_containing(with_envelope(R"({"object_reach": [0, 1]})"),
                           "manifest: envelope.object_reach is not an envelope key (object_distance, object_azimuth, "
                           "object_height, object_size, betas)");
@@ -233,7 +245,10 @@ TEST(Model, SaveLoadKeepsEveryValueInEveryStorageType) {
       const auto& loaded = back.tensors.at(name);
       EXPECT_EQ(loaded.shape, tensor.shape);
       for (size_t i = 0; i < tensor.values.size(); ++i) {
-        const float tolerance = storage == StorageType::f32 ? 0.0f : std::fabs(tensor.values[i]) * (storage == StorageType::f16 ? 1e-3f : 8e-3f) + 1e-7f;
+        const float tolerance =
+            storage == StorageType::f32
+                ? 0.0f
+                : std::fabs(tensor.values[i]) * (storage == StorageType::f16 ? 1e-3f : 8e-3f) + 1e-7f;
         ASSERT_NEAR(loaded.values[i], tensor.values[i], tolerance) << name << "[" << i << "]";
       }
     }
@@ -275,7 +290,8 @@ std::string write_variant(const Model& model, const std::function<void(std::vect
 TEST(Model, SchemaErrorsNameTheTensor) {
   const Model model = init_model(tiny_manifest(), 3);
   const std::string manifest = model.manifest.to_json();
-  auto expect = [&](const std::function<void(std::vector<weights::TensorToWrite>&)>& edit, const std::string& fragment) {
+  auto expect = [&](const std::function<void(std::vector<weights::TensorToWrite>&)>& edit,
+                    const std::string& fragment) {
     const std::string path = write_variant(model, edit, manifest);
     expect_error_containing([&] { load_model(path); }, fragment);
     std::filesystem::remove(path);
@@ -284,28 +300,38 @@ TEST(Model, SchemaErrorsNameTheTensor) {
     return *std::find_if(ts.begin(), ts.end(), [&](const auto& t) { return t.name == name; });
   };
   {  // the unedited variant loads: each error below comes from its one edit
-    const std::string path = write_variant(model, [](auto&) {}, manifest);
+    const std::string path = write_variant(
+        model, [](auto&) {}, manifest);
     EXPECT_NO_THROW(load_model(path));
     std::filesystem::remove(path);
   }
   expect([&](auto& ts) { std::erase_if(ts, [](const auto& t) { return t.name == "bps.basis"; }); },
          "missing tensor 'bps.basis' (expected shape [64, 3])");
-  expect([](auto& ts) { ts.push_back({"goal_net.extra", DType::f32, {1}, std::vector<std::byte>(4)}); },
-         "unexpected tensor 'goal_net.extra'");
-  expect([&](auto& ts) {
-    auto& t = named(ts, "inbetween.hyper.res1.alpha");
-    t.shape = {1, 1};
-  }, "tensor 'inbetween.hyper.res1.alpha' has shape [1, 1], expected [1]");
-  expect([&](auto& ts) {
-    auto& t = named(ts, "object_sampler.rb3.fc2.bias");
-    const float nan = std::nanf("");
-    std::memcpy(t.bytes.data() + 8, &nan, 4);
-  }, "tensor 'object_sampler.rb3.fc2.bias' element 2 is NaN");
-  expect([&](auto& ts) {
-    auto& t = named(ts, "goal_net.norm.std");
-    const float inf = INFINITY;
-    std::memcpy(t.bytes.data(), &inf, 4);
-  }, "element 0 is infinite");
+  expect(
+      [](auto& ts) {
+        ts.push_back({"goal_net.extra", DType::f32, {1}, std::vector<std::byte>(4)});
+      },
+      "unexpected tensor 'goal_net.extra'");
+  expect(
+      [&](auto& ts) {
+        auto& t = named(ts, "inbetween.hyper.res1.alpha");
+        t.shape = {1, 1};
+      },
+      "tensor 'inbetween.hyper.res1.alpha' has shape [1, 1], expected [1]");
+  expect(
+      [&](auto& ts) {
+        auto& t = named(ts, "object_sampler.rb3.fc2.bias");
+        const float nan = std::nanf("");
+        std::memcpy(t.bytes.data() + 8, &nan, 4);
+      },
+      "tensor 'object_sampler.rb3.fc2.bias' element 2 is NaN");
+  expect(
+      [&](auto& ts) {
+        auto& t = named(ts, "goal_net.norm.std");
+        const float inf = INFINITY;
+        std::memcpy(t.bytes.data(), &inf, 4);
+      },
+      "element 0 is infinite");
 }
 
 // tests/fixtures/tiny_model.safetensors is written by python/make_fixtures.py.

@@ -5,8 +5,8 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
-#include <span>
 #include <nlohmann/json.hpp>
+#include <span>
 
 #include "toho/error.hpp"
 #include "toho/model.hpp"

@@ -19,7 +19,8 @@ inline constexpr int kMaxJsonDepth = 64;
 // the text: the limits are checked by a SAX pass, and the value is then built by the plain
 // parser (nlohmann's callback parser rescans the parent object at every child's end, which made
 // a 300,000-tensor header take minutes).
-nlohmann::json parse_bounded_json(std::string_view text, const std::string& where, std::string* duplicate_key = nullptr);
+nlohmann::json parse_bounded_json(std::string_view text, const std::string& where,
+                                  std::string* duplicate_key = nullptr);
 
 // value.dump(), cut to at most `limit` characters with "..." (for messages).
 std::string json_excerpt(const nlohmann::json& value, size_t limit = 120);

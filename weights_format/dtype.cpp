@@ -8,7 +8,8 @@
 
 namespace toho::weights {
 
-static_assert(std::endian::native == std::endian::little, "toho-weights files are little-endian; so is every host we build for");
+static_assert(std::endian::native == std::endian::little,
+              "toho-weights files are little-endian; so is every host we build for");
 
 std::optional<DType> parse_dtype(std::string_view name) {
   if (name == "F32") return DType::f32;
@@ -19,9 +20,12 @@ std::optional<DType> parse_dtype(std::string_view name) {
 
 const char* dtype_name(DType dtype) {
   switch (dtype) {
-    case DType::f32: return "F32";
-    case DType::f16: return "F16";
-    case DType::bf16: return "BF16";
+    case DType::f32:
+      return "F32";
+    case DType::f16:
+      return "F16";
+    case DType::bf16:
+      return "BF16";
   }
   return "?";
 }

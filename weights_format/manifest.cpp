@@ -72,7 +72,8 @@ ModelEnvelope read_envelope(const json& value) {
     const json& range = it.value();
     const auto field = std::find_if(std::begin(kEnvelopeFields), std::end(kEnvelopeFields),
                                     [&](const EnvelopeField& f) { return key == f.key; });
-    if (field == std::end(kEnvelopeFields)) fail("envelope." + key + " is not an envelope key (" + envelope_keys() + ")");
+    if (field == std::end(kEnvelopeFields))
+      fail("envelope." + key + " is not an envelope key (" + envelope_keys() + ")");
     const std::string expected = "envelope." + key + " must be [min, max], two finite numbers with min <= max, found ";
     if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number()) {
       fail(expected + weights::json_excerpt(range));
@@ -120,7 +121,8 @@ ModelManifest ModelManifest::from_json(std::string_view text) {
   const json& format = member(root, "", "format");
   if (format != "toho-weights") fail("format must be \"toho-weights\", found " + weights::json_excerpt(format));
   const json& version = member(root, "", "version");
-  if (version != 1) fail("version " + weights::json_excerpt(version) + " is not supported (this engine reads version 1)");
+  if (version != 1)
+    fail("version " + weights::json_excerpt(version) + " is not supported (this engine reads version 1)");
   const json& provenance = member(root, "", "provenance");
   if (!provenance.is_string()) fail("provenance must be a string");
   m.provenance = provenance.get<std::string>();
@@ -132,7 +134,9 @@ ModelManifest ModelManifest::from_json(std::string_view text) {
   if (distinct.count("touch")) fail("tasks must not contain \"touch\" (it is the first goal task)");
   std::vector<std::string> expected_goal{"touch"};
   expected_goal.insert(expected_goal.end(), m.tasks.begin(), m.tasks.end());
-  if (m.goal_tasks != expected_goal) fail("goal_tasks must be [\"touch\"] followed by tasks, found " + weights::json_excerpt(member(root, "", "goal_tasks")));
+  if (m.goal_tasks != expected_goal)
+    fail("goal_tasks must be [\"touch\"] followed by tasks, found " +
+         weights::json_excerpt(member(root, "", "goal_tasks")));
 
   const json& body = section(root, "body");
   m.joints = positive(body, "body.", "joints", 1024);
@@ -155,7 +159,8 @@ ModelManifest ModelManifest::from_json(std::string_view text) {
   m.fmm_rank = positive(inbetween, "inbetween.", "rank", 4096);
   m.time_frequencies = positive(inbetween, "inbetween.", "time_frequencies", 30);
   const json& contact = member(inbetween, "inbetween.", "contact_head");
-  if (!contact.is_boolean()) fail("inbetween.contact_head must be true or false, found " + weights::json_excerpt(contact));
+  if (!contact.is_boolean())
+    fail("inbetween.contact_head must be true or false, found " + weights::json_excerpt(contact));
   m.contact_head = contact.get<bool>();
   m.contact_markers = positive(inbetween, "inbetween.", "contact_markers", 1024);
   m.blend_tau = positive_real(inbetween, "inbetween.", "blend_tau", 0.5);

@@ -15,18 +15,24 @@ std::string shape_text(const std::vector<uint64_t>& shape) {
 
 StorageType storage_type(DType dtype) {
   switch (dtype) {
-    case DType::f32: return StorageType::f32;
-    case DType::f16: return StorageType::f16;
-    case DType::bf16: return StorageType::bf16;
+    case DType::f32:
+      return StorageType::f32;
+    case DType::f16:
+      return StorageType::f16;
+    case DType::bf16:
+      return StorageType::bf16;
   }
   return StorageType::f32;
 }
 
 DType file_dtype(StorageType storage) {
   switch (storage) {
-    case StorageType::f32: return DType::f32;
-    case StorageType::f16: return DType::f16;
-    case StorageType::bf16: return DType::bf16;
+    case StorageType::f32:
+      return DType::f32;
+    case StorageType::f16:
+      return DType::f16;
+    case StorageType::bf16:
+      return DType::bf16;
   }
   return DType::f32;
 }
@@ -34,7 +40,8 @@ DType file_dtype(StorageType storage) {
 ModelManifest check_model_layout(const SafetensorsLayout& layout, const std::string& source) {
   const auto manifest_text = layout.metadata.find(kManifestKey);
   if (manifest_text == layout.metadata.end()) {
-    throw Error(source + ": no TOHO manifest (__metadata__ has no \"" + kManifestKey + "\" entry); is it a toho-weights file?");
+    throw Error(source + ": no TOHO manifest (__metadata__ has no \"" + kManifestKey +
+                "\" entry); is it a toho-weights file?");
   }
   ModelManifest manifest;
   try {
@@ -107,7 +114,8 @@ void save_model(const Model& model, const std::string& path, StorageType storage
       throw Error("save_model " + path + ": tensor '" + spec.name + "' does not have shape " +
                   weights::shape_text(spec.shape));
     }
-    weights::TensorToWrite t{spec.name, dtype, spec.shape, std::vector<std::byte>(elements * weights::dtype_size(dtype))};
+    weights::TensorToWrite t{spec.name, dtype, spec.shape,
+                             std::vector<std::byte>(elements * weights::dtype_size(dtype))};
     weights::encode_from_f32(dtype, it->second.values, t.bytes);
     tensors.push_back(std::move(t));
   }

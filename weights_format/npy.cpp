@@ -16,7 +16,8 @@
 namespace toho {
 namespace {
 
-static_assert(std::endian::native == std::endian::little, "the .npy reader assumes a little-endian machine ('=' and '|')");
+static_assert(std::endian::native == std::endian::little,
+              "the .npy reader assumes a little-endian machine ('=' and '|')");
 
 // numpy itself refuses headers over 10000 bytes by default; this parser is linear, so the limit
 // only stops a hostile length field from making us read (or inflate) megabytes before failing.
@@ -72,7 +73,8 @@ std::optional<uint64_t> string_length(std::string_view digits) {
   return n;
 }
 
-constexpr std::string_view kSupported = "supported: f2 f4 f8 i1 i2 i4 i8 u1 u2 u4 u8 b1 U<n> S<n> O, byte order '<', '|' or '='";
+constexpr std::string_view kSupported =
+    "supported: f2 f4 f8 i1 i2 i4 i8 u1 u2 u4 u8 b1 U<n> S<n> O, byte order '<', '|' or '='";
 
 TypeCode parse_descr(const std::string& descr, const std::string& where) {
   const std::string unsupported = "unsupported dtype '" + printable(descr) + "' (" + std::string(kSupported) + ")";
@@ -93,8 +95,9 @@ TypeCode parse_descr(const std::string& descr, const std::string& where) {
   const bool one_byte = info->type == NpyType::int8 || info->type == NpyType::uint8 || info->type == NpyType::boolean ||
                         info->type == NpyType::bytes || info->type == NpyType::object;
   if (order == '>' && !one_byte) {
-    fail(where, "big-endian dtype '" + descr + "' is not supported (only little-endian '<'; convert with "
-                "a.astype(a.dtype.newbyteorder('<')))");
+    fail(where, "big-endian dtype '" + descr +
+                    "' is not supported (only little-endian '<'; convert with "
+                    "a.astype(a.dtype.newbyteorder('<')))");
   }
   return *info;
 }
@@ -119,7 +122,8 @@ class HeaderParser {
         ++pos_;
         break;
       }
-      if (peek_or_end() != '\'' && peek_or_end() != '"') error("header dict key is not a string: '" + next_token() + "'");
+      if (peek_or_end() != '\'' && peek_or_end() != '"')
+        error("header dict key is not a string: '" + next_token() + "'");
       const std::string key = parse_string();
       skip_space();
       expect(':', "after key '" + key + "'");
@@ -140,7 +144,8 @@ class HeaderParser {
         seen = &have_shape;
         header.shape = parse_shape();
       } else {
-        error("header has an unknown key '" + printable(key) + "' (numpy writes only 'descr', 'fortran_order', 'shape')");
+        error("header has an unknown key '" + printable(key) +
+              "' (numpy writes only 'descr', 'fortran_order', 'shape')");
       }
       if (*seen) error("header names key '" + key + "' twice");
       *seen = true;
@@ -157,7 +162,8 @@ class HeaderParser {
     }
     skip_space();
     if (!at_end()) error("unexpected '" + next_token() + "' after the header dict");
-    for (const auto& [have, name] : {std::pair{have_descr, "descr"}, {have_order, "fortran_order"}, {have_shape, "shape"}}) {
+    for (const auto& [have, name] :
+         {std::pair{have_descr, "descr"}, {have_order, "fortran_order"}, {have_shape, "shape"}}) {
       if (!have) error(std::string("header has no '") + name + "' key");
     }
     const TypeCode type = parse_descr(header.descr, where_);
@@ -245,7 +251,8 @@ class HeaderParser {
     }
     // In Python "(3)" is the integer 3: a 1-d shape needs its comma.
     if (shape.size() == 1 && !trailing_comma) {
-      error("'shape' is not a tuple: " + std::string(text_.substr(open, pos_ - open)) + " is an integer in Python; a 1-d shape is (n,)");
+      error("'shape' is not a tuple: " + std::string(text_.substr(open, pos_ - open)) +
+            " is an integer in Python; a 1-d shape is (n,)");
     }
     return shape;
   }
@@ -257,34 +264,64 @@ class HeaderParser {
 
 std::string descr_of(const NpyHeader& header) {
   switch (header.type) {
-    case NpyType::float16: return "<f2";
-    case NpyType::float32: return "<f4";
-    case NpyType::float64: return "<f8";
-    case NpyType::int8: return "|i1";
-    case NpyType::int16: return "<i2";
-    case NpyType::int32: return "<i4";
-    case NpyType::int64: return "<i8";
-    case NpyType::uint8: return "|u1";
-    case NpyType::uint16: return "<u2";
-    case NpyType::uint32: return "<u4";
-    case NpyType::uint64: return "<u8";
-    case NpyType::boolean: return "|b1";
+    case NpyType::float16:
+      return "<f2";
+    case NpyType::float32:
+      return "<f4";
+    case NpyType::float64:
+      return "<f8";
+    case NpyType::int8:
+      return "|i1";
+    case NpyType::int16:
+      return "<i2";
+    case NpyType::int32:
+      return "<i4";
+    case NpyType::int64:
+      return "<i8";
+    case NpyType::uint8:
+      return "|u1";
+    case NpyType::uint16:
+      return "<u2";
+    case NpyType::uint32:
+      return "<u4";
+    case NpyType::uint64:
+      return "<u8";
+    case NpyType::boolean:
+      return "|b1";
     case NpyType::unicode:
-      if (header.item_size % 4 != 0) throw Error("npy: a unicode item size must be a multiple of 4, not " + std::to_string(header.item_size));
+      if (header.item_size % 4 != 0)
+        throw Error("npy: a unicode item size must be a multiple of 4, not " + std::to_string(header.item_size));
       return "<U" + std::to_string(header.item_size / 4);
-    case NpyType::bytes: return "|S" + std::to_string(header.item_size);
-    case NpyType::object: break;
+    case NpyType::bytes:
+      return "|S" + std::to_string(header.item_size);
+    case NpyType::object:
+      break;
   }
   throw Error("npy: object arrays (pickles) cannot be written; numpy would need allow_pickle to read them");
 }
 
 uint32_t fixed_size(NpyType type) {
   switch (type) {
-    case NpyType::int8: case NpyType::uint8: case NpyType::boolean: return 1;
-    case NpyType::float16: case NpyType::int16: case NpyType::uint16: return 2;
-    case NpyType::float32: case NpyType::int32: case NpyType::uint32: return 4;
-    case NpyType::float64: case NpyType::int64: case NpyType::uint64: case NpyType::object: return 8;
-    case NpyType::unicode: case NpyType::bytes: return 0;
+    case NpyType::int8:
+    case NpyType::uint8:
+    case NpyType::boolean:
+      return 1;
+    case NpyType::float16:
+    case NpyType::int16:
+    case NpyType::uint16:
+      return 2;
+    case NpyType::float32:
+    case NpyType::int32:
+    case NpyType::uint32:
+      return 4;
+    case NpyType::float64:
+    case NpyType::int64:
+    case NpyType::uint64:
+    case NpyType::object:
+      return 8;
+    case NpyType::unicode:
+    case NpyType::bytes:
+      return 0;
   }
   return 0;
 }
@@ -328,14 +365,16 @@ void check_data_size(const NpyArray& array, const std::string& where) {
   const uint64_t needed = array.header.data_bytes();
   if (array.data.size() != needed) {
     fail(where, "array holds " + std::to_string(array.data.size()) + " bytes but shape " +
-                    npy_shape_string(array.header.shape) + " of " + array.header.descr + " needs " + std::to_string(needed));
+                    npy_shape_string(array.header.shape) + " of " + array.header.descr + " needs " +
+                    std::to_string(needed));
   }
 }
 
 void check_numeric(const NpyArray& array, const std::string& where, const char* wanted) {
   const auto type = array.header.type;
   if (type == NpyType::object) {
-    fail(where, "is an object array (dtype '" + array.header.descr + "', pickled Python objects); it cannot be read as " + wanted);
+    fail(where, "is an object array (dtype '" + array.header.descr +
+                    "', pickled Python objects); it cannot be read as " + wanted);
   }
   if (type == NpyType::unicode || type == NpyType::bytes) {
     fail(where, "is a string array (dtype '" + array.header.descr + "'), not numeric; it cannot be read as " + wanted);
@@ -367,19 +406,31 @@ std::vector<Out> to_floating(const NpyArray& array, const std::string& where, co
       return gather<Out>(array, where, [](const std::byte* p, uint64_t) {
         return static_cast<Out>(weights::f16_to_f32(load<uint16_t>(p)));
       });
-    case NpyType::float32: return as(float{});
-    case NpyType::float64: return as(double{});
-    case NpyType::int8: return as(int8_t{});
-    case NpyType::int16: return as(int16_t{});
-    case NpyType::int32: return as(int32_t{});
-    case NpyType::int64: return as(int64_t{});
-    case NpyType::uint8: return as(uint8_t{});
-    case NpyType::uint16: return as(uint16_t{});
-    case NpyType::uint32: return as(uint32_t{});
-    case NpyType::uint64: return as(uint64_t{});
+    case NpyType::float32:
+      return as(float{});
+    case NpyType::float64:
+      return as(double{});
+    case NpyType::int8:
+      return as(int8_t{});
+    case NpyType::int16:
+      return as(int16_t{});
+    case NpyType::int32:
+      return as(int32_t{});
+    case NpyType::int64:
+      return as(int64_t{});
+    case NpyType::uint8:
+      return as(uint8_t{});
+    case NpyType::uint16:
+      return as(uint16_t{});
+    case NpyType::uint32:
+      return as(uint32_t{});
+    case NpyType::uint64:
+      return as(uint64_t{});
     case NpyType::boolean:
-      return gather<Out>(array, where, [](const std::byte* p, uint64_t) { return static_cast<Out>(load<uint8_t>(p) != 0); });
-    default: break;
+      return gather<Out>(array, where,
+                         [](const std::byte* p, uint64_t) { return static_cast<Out>(load<uint8_t>(p) != 0); });
+    default:
+      break;
   }
   fail(where, "cannot convert dtype '" + array.header.descr + "' to " + wanted);
 }
@@ -407,7 +458,8 @@ void append_utf8(std::string& out, uint32_t cp) {
 uint64_t NpyHeader::count() const {
   uint64_t n = 1;
   for (uint64_t d : shape) {
-    if (__builtin_mul_overflow(n, d, &n)) throw Error("npy: shape " + npy_shape_string(shape) + " has more than 2^64 elements");
+    if (__builtin_mul_overflow(n, d, &n))
+      throw Error("npy: shape " + npy_shape_string(shape) + " has more than 2^64 elements");
   }
   return n;
 }
@@ -467,8 +519,8 @@ NpyHeader parse_npy_header(std::span<const std::byte> bytes, size_t* data_offset
   for (uint64_t d : header.shape) overflow = overflow || __builtin_mul_overflow(count, d, &count);
   overflow = overflow || __builtin_mul_overflow(count, uint64_t{header.item_size}, &total);
   if (overflow && header.type != NpyType::object) {
-    fail(where, "header says shape " + npy_shape_string(header.shape) + " of " + header.descr +
-                    ": more than 2^64 bytes");
+    fail(where,
+         "header says shape " + npy_shape_string(header.shape) + " of " + header.descr + ": more than 2^64 bytes");
   }
   if (overflow) fail(where, "header says shape " + npy_shape_string(header.shape) + ": more than 2^64 elements");
   if (data_offset != nullptr) *data_offset = end;
@@ -549,17 +601,26 @@ std::vector<int64_t> npy_to_int64(const NpyArray& array, const std::string& wher
   check_numeric(array, where, "int64");
   auto as = [&](auto tag) {
     using In = decltype(tag);
-    return gather<int64_t>(array, where, [](const std::byte* p, uint64_t) { return static_cast<int64_t>(load<In>(p)); });
+    return gather<int64_t>(array, where,
+                           [](const std::byte* p, uint64_t) { return static_cast<int64_t>(load<In>(p)); });
   };
   switch (array.header.type) {
-    case NpyType::int8: return as(int8_t{});
-    case NpyType::int16: return as(int16_t{});
-    case NpyType::int32: return as(int32_t{});
-    case NpyType::int64: return as(int64_t{});
-    case NpyType::uint8: return as(uint8_t{});
-    case NpyType::uint16: return as(uint16_t{});
-    case NpyType::uint32: return as(uint32_t{});
-    case NpyType::boolean: return as(uint8_t{});  // numpy stores bools as 0 and 1
+    case NpyType::int8:
+      return as(int8_t{});
+    case NpyType::int16:
+      return as(int16_t{});
+    case NpyType::int32:
+      return as(int32_t{});
+    case NpyType::int64:
+      return as(int64_t{});
+    case NpyType::uint8:
+      return as(uint8_t{});
+    case NpyType::uint16:
+      return as(uint16_t{});
+    case NpyType::uint32:
+      return as(uint32_t{});
+    case NpyType::boolean:
+      return as(uint8_t{});  // numpy stores bools as 0 and 1
     case NpyType::uint64:
       return gather<int64_t>(array, where, [&](const std::byte* p, uint64_t c) {
         const auto value = load<uint64_t>(p);
@@ -568,7 +629,8 @@ std::vector<int64_t> npy_to_int64(const NpyArray& array, const std::string& wher
         }
         return static_cast<int64_t>(value);
       });
-    default: break;
+    default:
+      break;
   }
   fail(where, "has dtype '" + array.header.descr + "' (" + to_string(array.header.type) +
                   "); an integer or bool array is needed");
@@ -604,21 +666,36 @@ std::string npy_to_string(const NpyArray& array, const std::string& where) {
 
 std::string to_string(NpyType type) {
   switch (type) {
-    case NpyType::float16: return "float16";
-    case NpyType::float32: return "float32";
-    case NpyType::float64: return "float64";
-    case NpyType::int8: return "int8";
-    case NpyType::int16: return "int16";
-    case NpyType::int32: return "int32";
-    case NpyType::int64: return "int64";
-    case NpyType::uint8: return "uint8";
-    case NpyType::uint16: return "uint16";
-    case NpyType::uint32: return "uint32";
-    case NpyType::uint64: return "uint64";
-    case NpyType::boolean: return "bool";
-    case NpyType::unicode: return "unicode";
-    case NpyType::bytes: return "bytes";
-    case NpyType::object: return "object";
+    case NpyType::float16:
+      return "float16";
+    case NpyType::float32:
+      return "float32";
+    case NpyType::float64:
+      return "float64";
+    case NpyType::int8:
+      return "int8";
+    case NpyType::int16:
+      return "int16";
+    case NpyType::int32:
+      return "int32";
+    case NpyType::int64:
+      return "int64";
+    case NpyType::uint8:
+      return "uint8";
+    case NpyType::uint16:
+      return "uint16";
+    case NpyType::uint32:
+      return "uint32";
+    case NpyType::uint64:
+      return "uint64";
+    case NpyType::boolean:
+      return "bool";
+    case NpyType::unicode:
+      return "unicode";
+    case NpyType::bytes:
+      return "bytes";
+    case NpyType::object:
+      return "object";
   }
   return "unknown";
 }

@@ -100,9 +100,7 @@ void NpzWriter::add(std::string_view name, std::span<const uint64_t> shape, std:
   add_values(*this, name, shape, values, NpyType::int32);
 }
 
-void NpzWriter::add(std::string_view name, const NpyArray& array) {
-  add_member(name, array.header, array.data);
-}
+void NpzWriter::add(std::string_view name, const NpyArray& array) { add_member(name, array.header, array.data); }
 
 void NpzWriter::add_string(std::string_view name, std::string_view utf8) {
   size_t bad_at = 0;

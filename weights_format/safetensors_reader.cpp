@@ -26,7 +26,8 @@ TensorEntry parse_entry(const std::string& name, const json& value, uint64_t dat
   const std::string where = "tensor '" + name + "'";
   if (!value.is_object()) fail(source, where + ": header entry is not an object");
   for (const auto& [key, unused] : value.items()) {
-    if (key != "dtype" && key != "shape" && key != "data_offsets") fail(source, where + ": unknown field '" + key + "'");
+    if (key != "dtype" && key != "shape" && key != "data_offsets")
+      fail(source, where + ": unknown field '" + key + "'");
   }
   TensorEntry entry;
   entry.name = name;
@@ -40,7 +41,8 @@ TensorEntry parse_entry(const std::string& name, const json& value, uint64_t dat
   const auto shape = value.find("shape");
   if (shape == value.end() || !shape->is_array()) fail(source, where + ": 'shape' is missing or not an array");
   for (const auto& dim : *shape) {
-    if (!dim.is_number_unsigned()) fail(source, where + ": shape entry " + dim.dump() + " is not a non-negative integer");
+    if (!dim.is_number_unsigned())
+      fail(source, where + ": shape entry " + dim.dump() + " is not a non-negative integer");
     entry.shape.push_back(dim.get<uint64_t>());
   }
   const auto offsets = value.find("data_offsets");
@@ -61,7 +63,8 @@ TensorEntry parse_entry(const std::string& name, const json& value, uint64_t dat
   bool overflow = false;
   const uint64_t expected = checked_product(entry.shape, dtype_size(entry.dtype), overflow);
   if (overflow || expected != entry.end - entry.begin) {
-    fail(source, where + ": shape x dtype needs " + (overflow ? std::string("more than 2^64") : std::to_string(expected)) +
+    fail(source, where + ": shape x dtype needs " +
+                     (overflow ? std::string("more than 2^64") : std::to_string(expected)) +
                      " bytes, data_offsets give " + std::to_string(entry.end - entry.begin));
   }
   return entry;
@@ -76,7 +79,8 @@ uint64_t TensorEntry::elements() const {
 }
 
 SafetensorsLayout parse_safetensors(std::span<const std::byte> file, const std::string& source) {
-  if (file.size() < 8) fail(source, "file has " + std::to_string(file.size()) + " bytes, too short for a safetensors header");
+  if (file.size() < 8)
+    fail(source, "file has " + std::to_string(file.size()) + " bytes, too short for a safetensors header");
   uint64_t header_bytes = 0;
   std::memcpy(&header_bytes, file.data(), 8);
   if (header_bytes > kMaxHeaderBytes) {
@@ -93,7 +97,8 @@ SafetensorsLayout parse_safetensors(std::span<const std::byte> file, const std::
   if (!header.is_object()) fail(source, "header is not a JSON object");
   const size_t tensors = header.size() - (header.contains("__metadata__") ? 1 : 0);
   if (tensors > kMaxTensors) {
-    fail(source, "header names " + std::to_string(tensors) + " tensors, over the limit of " + std::to_string(kMaxTensors));
+    fail(source,
+         "header names " + std::to_string(tensors) + " tensors, over the limit of " + std::to_string(kMaxTensors));
   }
 
   SafetensorsLayout layout;
@@ -117,8 +122,9 @@ SafetensorsLayout parse_safetensors(std::span<const std::byte> file, const std::
   uint64_t covered = 0;
   for (const auto& entry : layout.tensors) {
     if (entry.begin < covered) {
-      fail(source, "tensor '" + entry.name + "' (bytes " + std::to_string(entry.begin) + ".." + std::to_string(entry.end) +
-                       ") overlaps the tensor before it, which ends at byte " + std::to_string(covered));
+      fail(source, "tensor '" + entry.name + "' (bytes " + std::to_string(entry.begin) + ".." +
+                       std::to_string(entry.end) + ") overlaps the tensor before it, which ends at byte " +
+                       std::to_string(covered));
     }
     if (entry.begin > covered) {
       fail(source, "bytes " + std::to_string(covered) + ".." + std::to_string(entry.begin) +

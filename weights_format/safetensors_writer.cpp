@@ -22,7 +22,8 @@ std::vector<std::byte> serialize_safetensors(const std::vector<TensorToWrite>& t
   if (!metadata.empty()) header["__metadata__"] = metadata;
   uint64_t offset = 0;
   for (const auto* t : ordered) {
-    if (t->name == "__metadata__" || t->name.empty()) throw Error("safetensors writer: invalid tensor name '" + t->name + "'");
+    if (t->name == "__metadata__" || t->name.empty())
+      throw Error("safetensors writer: invalid tensor name '" + t->name + "'");
     if (header.contains(t->name)) throw Error("safetensors writer: tensor '" + t->name + "' given twice");
     uint64_t expected = dtype_size(t->dtype);
     for (uint64_t d : t->shape) expected *= d;
@@ -30,7 +31,8 @@ std::vector<std::byte> serialize_safetensors(const std::vector<TensorToWrite>& t
       throw Error("safetensors writer: tensor '" + t->name + "' has " + std::to_string(t->bytes.size()) +
                   " bytes, its shape and dtype need " + std::to_string(expected));
     }
-    header[t->name] = {{"dtype", dtype_name(t->dtype)}, {"shape", t->shape}, {"data_offsets", {offset, offset + expected}}};
+    header[t->name] = {
+        {"dtype", dtype_name(t->dtype)}, {"shape", t->shape}, {"data_offsets", {offset, offset + expected}}};
     offset += expected;
   }
   std::string text = header.dump();

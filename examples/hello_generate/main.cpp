@@ -35,11 +35,12 @@ int main(int argc, char** argv) {
     }
     const float* pelvis = &motion.translation[3ull * (motion.frames - 1)];
     const float* object = &motion.object_translation[3ull * (motion.frames - 1)];
-    std::printf("toho %s on %s: '%s', %u frames over %.2f s; pelvis ends at (%.3f, %.3f, %.3f), object at (%.3f, %.3f, %.3f)\n",
-                toho::version(), backend->name().c_str(), request.task.c_str(), motion.frames,
-                static_cast<double>(motion.time.back()), static_cast<double>(pelvis[0]), static_cast<double>(pelvis[1]),
-                static_cast<double>(pelvis[2]), static_cast<double>(object[0]), static_cast<double>(object[1]),
-                static_cast<double>(object[2]));
+    std::printf(
+        "toho %s on %s: '%s', %u frames over %.2f s; pelvis ends at (%.3f, %.3f, %.3f), object at (%.3f, %.3f, %.3f)\n",
+        toho::version(), backend->name().c_str(), request.task.c_str(), motion.frames,
+        static_cast<double>(motion.time.back()), static_cast<double>(pelvis[0]), static_cast<double>(pelvis[1]),
+        static_cast<double>(pelvis[2]), static_cast<double>(object[0]), static_cast<double>(object[1]),
+        static_cast<double>(object[2]));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hello_generate: %s\n", e.what());

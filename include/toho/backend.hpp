@@ -84,7 +84,6 @@ struct VulkanBackendOptions {
 
 std::unique_ptr<Backend> make_cpu_backend(const CpuBackendOptions& options = {});
 // The backend keeps a reference to `context`, which must outlive it.
-std::unique_ptr<Backend> make_vulkan_backend(Context& context,
-                                             const VulkanBackendOptions& options = {});
+std::unique_ptr<Backend> make_vulkan_backend(Context& context, const VulkanBackendOptions& options = {});
 
 }  // namespace toho

@@ -57,8 +57,7 @@ struct ExternalHandles {
 class Context {
  public:
   static std::unique_ptr<Context> create(const ContextOptions& options = {});
-  static std::unique_ptr<Context> wrap(const ExternalHandles& handles,
-                                       const ContextOptions& options = {});
+  static std::unique_ptr<Context> wrap(const ExternalHandles& handles, const ContextOptions& options = {});
   ~Context();
   Context(const Context&) = delete;
   Context& operator=(const Context&) = delete;
@@ -69,7 +68,6 @@ class Context {
   uint64_t submit_count() const;
   // The VkPipelineCache contents, for a host that persists them between runs.
   std::vector<uint8_t> pipeline_cache_data() const;
-
 
  private:
   // The engine's device behind this context; internal (engine/device.hpp, engine::device_of).

@@ -52,8 +52,7 @@ struct DeviceCaps {
 
   bool is_cpu() const { return type == DeviceType::cpu; }
   bool is_gpu() const {
-    return type == DeviceType::discrete_gpu || type == DeviceType::integrated_gpu ||
-           type == DeviceType::virtual_gpu;
+    return type == DeviceType::discrete_gpu || type == DeviceType::integrated_gpu || type == DeviceType::virtual_gpu;
   }
   std::string api_version_string() const;
 };

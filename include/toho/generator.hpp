@@ -45,18 +45,18 @@ struct MotionKeyframes {
 };
 
 struct GenerateRequest {
-  std::string task;                             // one of the model's tasks
-  std::shared_ptr<const ObjectShape> object;    // its points feed the BPS feature
+  std::string task;                                    // one of the model's tasks
+  std::shared_ptr<const ObjectShape> object;           // its points feed the BPS feature
   Matrix3 object_rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  // initial pose, world
   std::array<float, 3> object_translation{};
   std::array<float, kBodyShapes> betas{};
-  std::vector<float> start_pose;               // 55 x 6 (6D, docs/MODEL.md rows); empty: the rest pose
-  std::array<float, 3> start_translation{};    // SMPL-X transl, world
+  std::vector<float> start_pose;             // 55 x 6 (6D, docs/MODEL.md rows); empty: the rest pose
+  std::array<float, 3> start_translation{};  // SMPL-X transl, world
   uint64_t seed = 0;
   // Which latent stream of `seed` the request draws from (Philox key (seed), counter (stream,
   // stage)); negative: its position in the batch. Give it to get the same motion one by one.
   int64_t stream = -1;
-  SegmentTiming approach, manipulation;        // empty tau: 64 uniform frames each
+  SegmentTiming approach, manipulation;  // empty tau: 64 uniform frames each
   // Given (GeneratedMotion::keyframes of an earlier run with the same model, body and request):
   // stages 1 and 2 are skipped, the object may be null, and the frames at τ the earlier run had
   // come back bit for bit.
@@ -68,20 +68,20 @@ struct GeneratedMotion;
 // The limits of a request's values. Past them the motion is not finite, or not meaningful in
 // float32: a request outside them fails alone, before any stage runs, with the field named
 // (GeneratedMotion::error); the others run. docs/RELIABILITY.md.
-inline constexpr float kMaxBetaMagnitude = 10.0f;        // |β_k|: SMPL-X shapes lie within a few units
-inline constexpr float kMaxPositionMeters = 1000.0f;     // each coordinate of start_translation, object_translation
-inline constexpr float kMaxObjectReachMeters = 100.0f;   // an object's farthest point from its origin
-inline constexpr double kMaxSegmentSeconds = 86400.0;    // a segment's duration_seconds
-inline constexpr float kMaxTemperature = 100.0f;         // GenerateOptions::temperature, in [0, this]
-inline constexpr float kRotationTolerance = 1e-3f;       // object_rotation: |R·Rᵀ - I| and |det R - 1|
+inline constexpr float kMaxBetaMagnitude = 10.0f;       // |β_k|: SMPL-X shapes lie within a few units
+inline constexpr float kMaxPositionMeters = 1000.0f;    // each coordinate of start_translation, object_translation
+inline constexpr float kMaxObjectReachMeters = 100.0f;  // an object's farthest point from its origin
+inline constexpr double kMaxSegmentSeconds = 86400.0;   // a segment's duration_seconds
+inline constexpr float kMaxTemperature = 100.0f;        // GenerateOptions::temperature, in [0, this]
+inline constexpr float kRotationTolerance = 1e-3f;      // object_rotation: |R·Rᵀ - I| and |det R - 1|
 
 // The frames of one chunk when GenerateOptions::on_motion streams: about 10 KB each are in
 // flight (device and host), so this bounds a streaming run's memory whatever its requests.
 inline constexpr uint64_t kStreamChunkFrames = 16384;
 
 struct GenerateOptions {
-  float temperature = 1.0f;          // scales every latent z
-  uint32_t max_chunk_requests = 0;   // 0: as many as fit the backend's limits
+  float temperature = 1.0f;         // scales every latent z
+  uint32_t max_chunk_requests = 0;  // 0: as many as fit the backend's limits
   // Time each stage (GenerateStats): every stage then ends with a finish(), so a chunk takes
   // one submit per stage instead of one. For benchmarks.
   bool profile_stages = false;
@@ -105,29 +105,29 @@ struct GenerateOptions {
 // alike (heights and horizontal distances).
 struct RefinementFigures {
   uint32_t planted_intervals[2] = {0, 0};  // left, right foot
-  float foot_slide_cm[2] = {0, 0};    // mean horizontal slide of a planted foot from where it was planted
-  float lowest_foot_cm[2] = {0, 0};   // the lowest foot marker over the whole motion (floor at 0)
-  float palm_gap_cm[2] = {0, 0};      // palm marker to the nearest object point at the touch frame
-  float object_error_cm[2] = {0, 0};  // the object's final position against stage 1's target
+  float foot_slide_cm[2] = {0, 0};         // mean horizontal slide of a planted foot from where it was planted
+  float lowest_foot_cm[2] = {0, 0};        // the lowest foot marker over the whole motion (floor at 0)
+  float palm_gap_cm[2] = {0, 0};           // palm marker to the nearest object point at the touch frame
+  float object_error_cm[2] = {0, 0};       // the object's final position against stage 1's target
   float object_error_degrees[2] = {0, 0};
 };
 
 struct GeneratedMotion {
-  std::string error;  // non-empty: the request was not run, this says why (the others were)
+  std::string error;                  // non-empty: the request was not run, this says why (the others were)
   std::vector<std::string> warnings;  // e.g. the object is larger than the BPS ball
   uint32_t frames = 0;
-  std::vector<float> time;          // seconds from the start
-  std::vector<float> tau;           // within the frame's segment
-  std::vector<uint8_t> segment;     // 0 approach, 1 manipulation
-  std::vector<float> pose_6d;       // frames x 55 x 6
-  std::vector<float> rotations;     // frames x 55 x 9, row-major, local (parent-relative)
-  std::vector<float> axis_angle;    // frames x 55 x 3
-  std::vector<float> translation;   // frames x 3, SMPL-X transl
-  std::vector<float> joints;        // frames x 55 x 3, world positions
-  std::vector<float> object_rotation;     // frames x 9
-  std::vector<float> object_translation;  // frames x 3
-  std::vector<float> contacts;      // frames x 8 foot-contact probabilities, when the model has them
-  MotionKeyframes keyframes;        // stages 1 and 2's outputs, to run stages 3 and 4 again
+  std::vector<float> time;                      // seconds from the start
+  std::vector<float> tau;                       // within the frame's segment
+  std::vector<uint8_t> segment;                 // 0 approach, 1 manipulation
+  std::vector<float> pose_6d;                   // frames x 55 x 6
+  std::vector<float> rotations;                 // frames x 55 x 9, row-major, local (parent-relative)
+  std::vector<float> axis_angle;                // frames x 55 x 3
+  std::vector<float> translation;               // frames x 3, SMPL-X transl
+  std::vector<float> joints;                    // frames x 55 x 3, world positions
+  std::vector<float> object_rotation;           // frames x 9
+  std::vector<float> object_translation;        // frames x 3
+  std::vector<float> contacts;                  // frames x 8 foot-contact probabilities, when the model has them
+  MotionKeyframes keyframes;                    // stages 1 and 2's outputs, to run stages 3 and 4 again
   std::optional<RefinementFigures> refinement;  // when stage 5 ran
   // The sampled final object pose (stage 1), world.
   Matrix3 final_object_rotation{};

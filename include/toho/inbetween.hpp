@@ -108,8 +108,8 @@ class Motion {
   friend class Inbetweener;
   struct State;
   void record_chunk(const Inbetweener::Group& group, std::span<const FramePiece> pieces, uint32_t rows,
-                    const Tensor& tau, Tensor& act_a, Tensor& act_b, Tensor& y, Tensor& rotations,
-                    Tensor& translations, Tensor* contact_logits, InbetweenProfile* profile) const;
+                    const Tensor& tau, Tensor& act_a, Tensor& act_b, Tensor& y, Tensor& rotations, Tensor& translations,
+                    Tensor* contact_logits, InbetweenProfile* profile) const;
   explicit Motion(std::shared_ptr<const State> state);
   std::shared_ptr<const State> state_;
 };

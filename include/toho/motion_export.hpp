@@ -25,9 +25,9 @@ namespace toho {
 
 // Which model made a motion: the JSON export's "model" (null when the name is empty).
 struct MotionModelInfo {
-  std::string name;        // the file it was loaded from, or the embedded default model's file name
-  bool embedded = false;   // the library's embedded default model (include/toho/default_model.hpp)
-  std::string provenance;  // the manifest's
+  std::string name;         // the file it was loaded from, or the embedded default model's file name
+  bool embedded = false;    // the library's embedded default model (include/toho/default_model.hpp)
+  std::string provenance;   // the manifest's
   std::string fingerprint;  // model_fingerprint(): the npz's source_model_fingerprint
 };
 

@@ -21,9 +21,17 @@ namespace toho {
 // Element types with byte order '<', '|' or '=' (this machine is little-endian). '|O' (object:
 // pickled Python objects) is recognised so that callers can skip it; it cannot be read.
 enum class NpyType {
-  float16, float32, float64,
-  int8, int16, int32, int64,
-  uint8, uint16, uint32, uint64,
+  float16,
+  float32,
+  float64,
+  int8,
+  int16,
+  int32,
+  int64,
+  uint8,
+  uint16,
+  uint32,
+  uint64,
   boolean,
   unicode,  // '<U<n>': n UTF-32LE code points per element, NUL-padded
   bytes,    // '|S<n>': n bytes per element, NUL-padded
@@ -32,10 +40,10 @@ enum class NpyType {
 
 struct NpyHeader {
   NpyType type = NpyType::float64;
-  uint32_t item_size = 8;        // bytes per element (4n for '<U<n>', n for '|S<n>', 8 for '|O')
-  bool fortran_order = false;    // column-major data
-  std::vector<uint64_t> shape;   // empty: a 0-d array, one element
-  std::string descr;             // as the file spells it, e.g. "<f8"
+  uint32_t item_size = 8;       // bytes per element (4n for '<U<n>', n for '|S<n>', 8 for '|O')
+  bool fortran_order = false;   // column-major data
+  std::vector<uint64_t> shape;  // empty: a 0-d array, one element
+  std::string descr;            // as the file spells it, e.g. "<f8"
 
   // Product of the shape. Throws toho::Error if it overflows 64 bits (a parsed header never does).
   uint64_t count() const;

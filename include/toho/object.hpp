@@ -35,7 +35,7 @@ struct ObjectLoadOptions {
 // The radius of the goal net's BPS ball (docs/MODEL.md, "Stage 2") and the distances past which an
 // object gets a warning: its far parts, or all of it, are not seen by the BPS feature.
 inline constexpr float kBpsBallRadius = 0.15f;
-inline constexpr float kObjectReachWarning = 0.3f;     // max |p| from the origin
+inline constexpr float kObjectReachWarning = 0.3f;      // max |p| from the origin
 inline constexpr float kObjectCentroidWarning = 0.15f;  // |mean of the points| from the origin
 inline constexpr uint32_t kMaxObjectSamples = 1u << 24;
 

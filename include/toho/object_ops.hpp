@@ -40,10 +40,10 @@ struct ObjectMotionParams {
   uint32_t marker_stride = 0;  // markers per row in `markers` (the first six are used)
 };
 struct ObjectMotionOperands {
-  const Tensor* markers = nullptr;       // rows x marker_stride x 3
+  const Tensor* markers = nullptr;        // rows x marker_stride x 3
   const Tensor* touch_objects = nullptr;  // sequences x 12: rot_1 (9, row-major), t_1 (3)
-  Tensor* rotations = nullptr;           // rows x 9
-  Tensor* translations = nullptr;        // rows x 3
+  Tensor* rotations = nullptr;            // rows x 9
+  Tensor* translations = nullptr;         // rows x 3
 };
 
 }  // namespace toho

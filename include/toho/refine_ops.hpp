@@ -30,10 +30,10 @@ struct RefinePiece {
 
 // The joints the refinement moves (SMPL-X ids by default) and where the markers it reads are.
 struct RefineRig {
-  uint32_t hip[2] = {1, 2}, knee[2] = {4, 5}, ankle[2] = {7, 8};  // left, right; a hip's parent is the root
+  uint32_t hip[2] = {1, 2}, knee[2] = {4, 5}, ankle[2] = {7, 8};    // left, right; a hip's parent is the root
   uint32_t arm_parent = 14, shoulder = 17, elbow = 19, wrist = 21;  // the right arm
-  uint32_t palm_marker = 0;          // the right palm, in the marker rows
-  uint32_t foot_marker_first = 6;    // 8 foot markers in contact-head order (left, right alternate)
+  uint32_t palm_marker = 0;                                         // the right palm, in the marker rows
+  uint32_t foot_marker_first = 6;  // 8 foot markers in contact-head order (left, right alternate)
 };
 
 // How the refinement decides and blends (seconds and metres; probabilities of the contact head).
@@ -50,11 +50,11 @@ struct RefineSettings {
   float contact_off = 0.3f;
   float plant_height_on = 0.05f, plant_height_off = 0.08f;  // metres above the floor
   float plant_speed_on = 0.35f, plant_speed_off = 0.6f;     // metres per second, horizontal
-  float blend_seconds = 0.25f;  // the pin blends in and out over this time around a plant
-  float reach_seconds = 0.5f;   // the hand's correction grows over the approach's last seconds
-  float max_reach = 0.35f;      // a larger palm-to-surface gap at touch is corrected this far only
-  float max_lean = 0.15f;       // the body moves at most this far towards a wrist target the arm cannot reach
-  uint32_t plan_grid = 32;      // plan grid rows per segment (RefinePiece::grid_rows)
+  float blend_seconds = 0.25f;                              // the pin blends in and out over this time around a plant
+  float reach_seconds = 0.5f;  // the hand's correction grows over the approach's last seconds
+  float max_reach = 0.35f;     // a larger palm-to-surface gap at touch is corrected this far only
+  float max_lean = 0.15f;      // the body moves at most this far towards a wrist target the arm cannot reach
+  uint32_t plan_grid = 32;     // plan grid rows per segment (RefinePiece::grid_rows)
 };
 
 // For every piece, in order, on its plan grid:
@@ -84,9 +84,9 @@ struct RefinePoseParams {
   std::span<const RefinePiece> pieces;
   uint32_t rows = 0;
   uint32_t sequences = 0;
-  uint32_t marker_stride = 0;      // markers per row
-  uint32_t object_points = 0;      // per sequence; 0: no reach correction
-  uint32_t sampler_row_stride = 0; // stage 1's rows: t_off (3), r_off (6D) first
+  uint32_t marker_stride = 0;       // markers per row
+  uint32_t object_points = 0;       // per sequence; 0: no reach correction
+  uint32_t sampler_row_stride = 0;  // stage 1's rows: t_off (3), r_off (6D) first
   RefineRig rig;
   RefineSettings settings;
 };

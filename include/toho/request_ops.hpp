@@ -22,10 +22,10 @@ struct ObjectPlacementParams {
   uint32_t goal_t_column = 0;
 };
 struct ObjectPlacementOperands {
-  const Tensor* sampler_out = nullptr;    // requests x sampler_row_stride
-  const Tensor* initial = nullptr;        // requests x 12: R_init (9, row-major), t_init (3)
-  Tensor* goal_input = nullptr;           // 2 requests x goal_row_stride
-  Tensor* bps_rotations = nullptr;        // 2 requests x 9
+  const Tensor* sampler_out = nullptr;  // requests x sampler_row_stride
+  const Tensor* initial = nullptr;      // requests x 12: R_init (9, row-major), t_init (3)
+  Tensor* goal_input = nullptr;         // 2 requests x goal_row_stride
+  Tensor* bps_rotations = nullptr;      // 2 requests x 9
 };
 
 // Stage 2 -> stage 3: the keyframes of both segments of each request, in each segment's own

@@ -5,7 +5,7 @@
 
 namespace toho {
 
-using Matrix3 = std::array<float, 9>;  // row-major
+using Matrix3 = std::array<float, 9>;    // row-major
 using AxisAngle = std::array<float, 3>;  // unit axis times the angle in radians
 
 Matrix3 rotation_from_axis_angle(const AxisAngle& axis_angle);

@@ -76,7 +76,8 @@ void validate_body_model(const BodyModel& body) {
   expect_finite(body, "skin_weights", body.skin_weights);
   expect_finite(body, "joint_template", body.joint_template);
   expect_finite(body, "joint_shapedirs", body.joint_shapedirs);
-  if (body.parents[0] != -1) fail(body, "joint 0 (the root) has parent " + std::to_string(body.parents[0]) + ", not -1");
+  if (body.parents[0] != -1)
+    fail(body, "joint 0 (the root) has parent " + std::to_string(body.parents[0]) + ", not -1");
   for (uint32_t j = 1; j < kBodyJoints; ++j) {
     const int32_t p = body.parents[j];
     if (p < 0 || p >= static_cast<int32_t>(j)) {
@@ -90,7 +91,8 @@ void validate_body_model(const BodyModel& body) {
     double sum = 0.0;
     for (uint32_t j = 0; j < kBodyJoints; ++j) {
       const float w = body.skin_weights[i * kBodyJoints + j];
-      if (w < 0.0f) fail(body, "skin_weights of vertex " + std::to_string(i) + " has a negative weight " + std::to_string(w));
+      if (w < 0.0f)
+        fail(body, "skin_weights of vertex " + std::to_string(i) + " has a negative weight " + std::to_string(w));
       sum += w;
     }
     if (std::abs(sum - 1.0) > 1e-4) {

@@ -154,7 +154,8 @@ BodyFrames BodyRig::pose(const BodyShapes& shapes, std::span<const FramePiece> p
   backend_.forward_kinematics(fk, {&rotations, &translations, &shapes.rest_joints, &frames.joints, &frames.transforms,
                                    correctives ? &pose_features : nullptr});
   const Tensor* features = correctives ? &pose_features : nullptr;
-  if (options.markers) frames.markers = skin(markers_, shapes.markers, shapes, pieces, rows, frames.transforms, features);
+  if (options.markers)
+    frames.markers = skin(markers_, shapes.markers, shapes, pieces, rows, frames.transforms, features);
   if (options.mesh) frames.mesh = skin(mesh_, shapes.mesh, shapes, pieces, rows, frames.transforms, features);
   return frames;
 }

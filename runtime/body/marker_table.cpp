@@ -5,9 +5,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "weights_format/bounded_json.hpp"
 #include "toho/body.hpp"
 #include "toho/error.hpp"
+#include "weights_format/bounded_json.hpp"
 
 namespace toho {
 namespace {
@@ -27,7 +27,9 @@ Point vertex_at(const BodyModel& body, uint32_t v) {
   return {body.v_template[3 * v], body.v_template[3 * v + 1], body.v_template[3 * v + 2]};
 }
 
-double distance2(Point a, Point b) { return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z); }
+double distance2(Point a, Point b) {
+  return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) + (a.z - b.z) * (a.z - b.z);
+}
 
 // The vertex nearest `target` among those `keep` accepts (all of them when none is accepted).
 template <typename Keep>
@@ -60,7 +62,8 @@ uint32_t ball_of_foot(const BodyModel& body, uint32_t heel, uint32_t toe) {
 
 uint32_t vertex_field(const nlohmann::json& value, const std::string& where, uint32_t vertex_count) {
   if (!value.is_number_integer() || value.get<int64_t>() < 0 || value.get<int64_t>() >= int64_t{vertex_count}) {
-    throw Error(where + " must be a vertex index in [0, " + std::to_string(vertex_count) + "), not " + weights::json_excerpt(value));
+    throw Error(where + " must be a vertex index in [0, " + std::to_string(vertex_count) + "), not " +
+                weights::json_excerpt(value));
   }
   return value.get<uint32_t>();
 }
@@ -69,7 +72,8 @@ template <size_t N>
 void vertex_list(const nlohmann::json& value, const std::string& where, uint32_t vertex_count,
                  std::array<uint32_t, N>& out) {
   if (!value.is_array() || value.size() != N) {
-    throw Error(where + " must be a list of " + std::to_string(N) + " vertex indices, not " + weights::json_excerpt(value));
+    throw Error(where + " must be a list of " + std::to_string(N) + " vertex indices, not " +
+                weights::json_excerpt(value));
   }
   for (size_t i = 0; i < N; ++i) out[i] = vertex_field(value[i], where + "[" + std::to_string(i) + "]", vertex_count);
 }
@@ -79,8 +83,14 @@ void vertex_list(const nlohmann::json& value, const std::string& where, uint32_t
 MarkerTable default_smplx_markers(const BodyModel& body) {
   MarkerTable markers;
   markers.right_fingertips = kSmplxRightFingertips;
-  markers.foot_contacts = {kSmplxLeftHeel,     kSmplxRightHeel,     kSmplxLeftBigToe, kSmplxRightBigToe,
-                           kSmplxLeftSmallToe, kSmplxRightSmallToe, 0,                0};
+  markers.foot_contacts = {kSmplxLeftHeel,
+                           kSmplxRightHeel,
+                           kSmplxLeftBigToe,
+                           kSmplxRightBigToe,
+                           kSmplxLeftSmallToe,
+                           kSmplxRightSmallToe,
+                           0,
+                           0};
   const bool has_rest_mesh = body.v_template.size() == size_t{body.vertex_count} * 3 &&
                              body.skin_weights.size() == size_t{body.vertex_count} * kBodyJoints &&
                              body.joint_template.size() == size_t{kBodyJoints} * 3;

@@ -30,7 +30,8 @@ class SmplxFile {
   // The member's header, after checking it exists with `rank` dimensions of which the given
   // ones (0 = any) match; `expected` is how the error shows the wanted shape.
   NpyHeader expect(const char* key, const std::vector<uint64_t>& dims, const std::string& expected) {
-    if (!npz_.contains(key)) throw Error(file_ + ": key '" + std::string(key) + "' is missing (a SMPL-X model file has it)");
+    if (!npz_.contains(key))
+      throw Error(file_ + ": key '" + std::string(key) + "' is missing (a SMPL-X model file has it)");
     NpyHeader header = npz_.header(key);
     bool ok = header.shape.size() == dims.size();
     for (size_t i = 0; ok && i < dims.size(); ++i) ok = dims[i] == 0 || header.shape[i] == dims[i];
@@ -77,8 +78,8 @@ BodyModel load_smplx(const std::filesystem::path& path, const SmplxLoadOptions& 
   }
   const NpyHeader s_header = file.expect("shapedirs", {v, 3, 0}, "(" + vs + ", 3, shapes)");
   if (s_header.shape[2] < kBodyShapes) {
-    throw Error(file.where("shapedirs") + " has " + std::to_string(s_header.shape[2]) + " shape directions, the engine needs " +
-                std::to_string(kBodyShapes));
+    throw Error(file.where("shapedirs") + " has " + std::to_string(s_header.shape[2]) +
+                " shape directions, the engine needs " + std::to_string(kBodyShapes));
   }
   file.expect("posedirs", {v, 3, kPoseFeatures}, "(" + vs + ", 3, 486)");
   file.expect("J_regressor", {kBodyJoints, v}, "(55, " + vs + "), dense");
@@ -133,7 +134,8 @@ BodyModel load_smplx(const std::filesystem::path& path, const SmplxLoadOptions& 
       }
     }
     for (int c = 0; c < 3; ++c) body.joint_template[j * 3 + c] = static_cast<float>(joint[c]);
-    for (uint32_t k = 0; k < 3 * kBodyShapes; ++k) body.joint_shapedirs[j * 3 * kBodyShapes + k] = static_cast<float>(dirs[k]);
+    for (uint32_t k = 0; k < 3 * kBodyShapes; ++k)
+      body.joint_shapedirs[j * 3 * kBodyShapes + k] = static_cast<float>(dirs[k]);
   }
 
   // Row 0 of kintree_table is the parent list; the releases store the root's as 2^32 - 1.

@@ -28,8 +28,8 @@ TensorStorage& checked_host_transfer(const Tensor& tensor, const void* owner, si
   return *tensor.storage();
 }
 
-void check_operand(std::string_view op, const Tensor* tensor, std::string_view name, uint64_t needed,
-                   const void* owner, std::string_view backend) {
+void check_operand(std::string_view op, const Tensor* tensor, std::string_view name, uint64_t needed, const void* owner,
+                   std::string_view backend) {
   const std::string where = std::string(op) + ": operand '" + std::string(name) + "'";
   if (tensor == nullptr || !tensor->valid()) throw Error(where + " is missing");
   if (tensor->storage()->owner() != owner) {

@@ -32,7 +32,7 @@ TensorStorage& checked_host_transfer(const Tensor& tensor, const void* owner, si
 
 // The check every op makes of each operand: present, made by `owner`, at least `needed`
 // elements. Throws toho::Error "<op>: operand '<name>' ..." otherwise.
-void check_operand(std::string_view op, const Tensor* tensor, std::string_view name, uint64_t needed,
-                   const void* owner, std::string_view backend);
+void check_operand(std::string_view op, const Tensor* tensor, std::string_view name, uint64_t needed, const void* owner,
+                   std::string_view backend);
 
 }  // namespace toho::runtime

@@ -34,7 +34,8 @@ std::vector<float> columns(const std::vector<float>& values, uint64_t rows, uint
 void add_source(NpzWriter& npz, const std::filesystem::path& path, const MotionExportInput& input) {
   const GenerateRequest& q = *input.source.request;
   const GeneratedMotion& m = *input.motion;
-  if (m.keyframes.sampler_output.empty() || m.keyframes.goal_output.size() % 2 != 0 || m.keyframes.goal_output.empty()) {
+  if (m.keyframes.sampler_output.empty() || m.keyframes.goal_output.size() % 2 != 0 ||
+      m.keyframes.goal_output.empty()) {
     throw Error(path.string() + ": a source needs the motion's keyframes (GeneratedMotion::keyframes is empty)");
   }
   if (input.model.fingerprint.empty()) {
@@ -59,7 +60,8 @@ void add_source(NpzWriter& npz, const std::filesystem::path& path, const MotionE
   npz.add("source_object_translation", std::vector<uint64_t>{3}, q.object_translation);
   npz.add("source_durations", std::vector<uint64_t>{2},
           std::vector<double>{q.approach.duration_seconds, q.manipulation.duration_seconds});
-  npz.add("source_sampler_output", std::vector<uint64_t>{m.keyframes.sampler_output.size()}, m.keyframes.sampler_output);
+  npz.add("source_sampler_output", std::vector<uint64_t>{m.keyframes.sampler_output.size()},
+          m.keyframes.sampler_output);
   npz.add("source_goal_output", std::vector<uint64_t>{2, m.keyframes.goal_output.size() / 2}, m.keyframes.goal_output);
   if (!input.source.request_json.empty()) npz.add_string("source_request", input.source.request_json);
   npz.add("source_refined", std::vector<uint64_t>{}, std::vector<int32_t>{m.refinement ? 1 : 0});

@@ -203,7 +203,8 @@ std::vector<std::byte> glb_image(const MotionExportInput& input) {
     const uint32_t support_material = gltf.append("materials", material("support", {0.48f, 0.40f, 0.32f, 1.0f}, 0.8f));
     const std::vector<float> origin = {0.5f * (box.min[0] + box.max[0]), box.min[1], 0.5f * (box.min[2] + box.max[2])};
     scene_nodes.push_back(gltf.append(
-        "nodes", {{"name", "support"}, {"mesh", add_support_mesh(gltf, box, support_material)}, {"translation", origin}}));
+        "nodes",
+        {{"name", "support"}, {"mesh", add_support_mesh(gltf, box, support_material)}, {"translation", origin}}));
   }
   document["scenes"] = json::array({{{"name", name}, {"nodes", scene_nodes}}});
   document["scene"] = 0;

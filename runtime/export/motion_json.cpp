@@ -7,8 +7,8 @@
 #include <system_error>
 #include <vector>
 
-#include "runtime/export/refinement_json.hpp"
 #include "runtime/export/export_input.hpp"
+#include "runtime/export/refinement_json.hpp"
 #include "runtime/math/shortest_number.hpp"
 #include "toho/error.hpp"
 #include "toho/motion_export.hpp"
@@ -105,9 +105,9 @@ void write_motion_json(const std::filesystem::path& path, const MotionExportInpu
     throw Error(path.string() + ": " + e.what());
   }
   document["model"] = input.model.name.empty() ? json(nullptr)
-                                                : json{{"name", input.model.name},
-                                                       {"embedded", input.model.embedded},
-                                                       {"provenance", input.model.provenance}};
+                                               : json{{"name", input.model.name},
+                                                      {"embedded", input.model.embedded},
+                                                      {"provenance", input.model.provenance}};
   json betas = json::array();
   for (const float b : input.betas) betas.push_back(number(b));
   document["body"] = {{"name", body.name}, {"gender", body.gender}, {"betas", betas}};

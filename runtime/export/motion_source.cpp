@@ -21,8 +21,9 @@ class SourceReader {
 
   void require(const std::string& key) {
     if (npz_.contains(key)) return;
-    throw Error(where(key) + " is missing: this motion has no source, so it cannot be made again at other τ. "
-                             "Files from toho generate's .npz export have one (since source_version " +
+    throw Error(where(key) +
+                " is missing: this motion has no source, so it cannot be made again at other τ. "
+                "Files from toho generate's .npz export have one (since source_version " +
                 std::to_string(kMotionSourceVersion) + "); regenerate it with toho generate --format npz");
   }
 
@@ -44,7 +45,8 @@ class SourceReader {
     require(key);
     const NpyArray a = npz_.read(key);
     if (a.header.count() != count) {
-      throw Error(where(key) + " has " + std::to_string(a.header.count()) + " values, expected " + std::to_string(count));
+      throw Error(where(key) + " has " + std::to_string(a.header.count()) + " values, expected " +
+                  std::to_string(count));
     }
     std::vector<double> v = npy_to_double(a, where(key));
     for (double x : v) {
@@ -56,7 +58,8 @@ class SourceReader {
     require(key);
     const NpyArray a = npz_.read(key);
     if (a.header.count() != count) {
-      throw Error(where(key) + " has " + std::to_string(a.header.count()) + " values, expected " + std::to_string(count));
+      throw Error(where(key) + " has " + std::to_string(a.header.count()) + " values, expected " +
+                  std::to_string(count));
     }
     return npy_to_int64(a, where(key));
   }
@@ -112,7 +115,8 @@ MotionSourceFile read_motion_source(const std::filesystem::path& path) {
   std::copy(ot.begin(), ot.end(), q.object_translation.begin());
   const std::vector<double> durations = r.doubles("source_durations", 2);
   for (int k = 0; k < 2; ++k) {
-    if (!(durations[k] > 0)) throw Error(r.where("source_durations") + ": a segment lasts " + std::to_string(durations[k]) + " s, needs > 0");
+    if (!(durations[k] > 0))
+      throw Error(r.where("source_durations") + ": a segment lasts " + std::to_string(durations[k]) + " s, needs > 0");
   }
   q.approach.duration_seconds = durations[0];
   q.manipulation.duration_seconds = durations[1];
@@ -130,10 +134,12 @@ MotionSourceFile read_motion_source(const std::filesystem::path& path) {
   const std::vector<int64_t> segment = r.ints("segment", frames);
   for (uint64_t f = 0; f < frames; ++f) {
     if (segment[f] != 0 && segment[f] != 1) {
-      throw Error(r.where("segment") + ": frame " + std::to_string(f) + " is in segment " + std::to_string(segment[f]) + ", not 0 or 1");
+      throw Error(r.where("segment") + ": frame " + std::to_string(f) + " is in segment " + std::to_string(segment[f]) +
+                  ", not 0 or 1");
     }
     if (!(tau[f] >= 0.0f && tau[f] <= 1.0f)) {
-      throw Error(r.where("tau") + ": frame " + std::to_string(f) + " has τ " + std::to_string(tau[f]) + ", outside [0, 1]");
+      throw Error(r.where("tau") + ": frame " + std::to_string(f) + " has τ " + std::to_string(tau[f]) +
+                  ", outside [0, 1]");
     }
     s.tau[static_cast<size_t>(segment[f])].push_back(tau[f]);
   }

@@ -5,7 +5,7 @@
 namespace toho::exports {
 
 nlohmann::json refinement_json(const RefinementFigures& f) {
-  auto pair = [](const float (&v)[2]) {
+  auto pair = [](const float(&v)[2]) {
     return nlohmann::json::array({runtime::shortest_double(v[0]), runtime::shortest_double(v[1])});
   };
   return {{"planted_intervals", {f.planted_intervals[0], f.planted_intervals[1]}},

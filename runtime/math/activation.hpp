@@ -9,15 +9,20 @@ namespace toho::runtime {
 
 inline float activate(Activation activation, float x) {
   switch (activation) {
-    case Activation::none: return x;
-    case Activation::relu: return x > 0.0f ? x : 0.0f;
-    case Activation::leaky_relu: return x >= 0.0f ? x : 0.2f * x;
+    case Activation::none:
+      return x;
+    case Activation::relu:
+      return x > 0.0f ? x : 0.0f;
+    case Activation::leaky_relu:
+      return x >= 0.0f ? x : 0.2f * x;
     case Activation::sigmoid: {
       const float e = std::exp(-std::fabs(x));
       return x >= 0.0f ? 1.0f / (1.0f + e) : e / (1.0f + e);
     }
-    case Activation::tanh: return std::tanh(x);
-    case Activation::softplus: return std::fmax(x, 0.0f) + std::log1p(std::exp(-std::fabs(x)));
+    case Activation::tanh:
+      return std::tanh(x);
+    case Activation::softplus:
+      return std::fmax(x, 0.0f) + std::log1p(std::exp(-std::fabs(x)));
   }
   return x;
 }

@@ -29,7 +29,14 @@ inline Matrix3 rotation_from_6d(const float* r6) {
   float b2[3] = {r6[3] - d * b1[0], r6[4] - d * b1[1], r6[5] - d * b1[2]};
   const float n2 = std::sqrt(b2[0] * b2[0] + b2[1] * b2[1] + b2[2] * b2[2]);
   for (float& v : b2) v /= n2;
-  return {b1[0], b1[1], b1[2], b2[0], b2[1], b2[2], b1[1] * b2[2] - b1[2] * b2[1], b1[2] * b2[0] - b1[0] * b2[2],
+  return {b1[0],
+          b1[1],
+          b1[2],
+          b2[0],
+          b2[1],
+          b2[2],
+          b1[1] * b2[2] - b1[2] * b2[1],
+          b1[2] * b2[0] - b1[0] * b2[2],
           b1[0] * b2[1] - b1[1] * b2[0]};
 }
 
@@ -59,9 +66,9 @@ inline Quaternion quaternion_from_rotation(const Matrix3& m) {
 
 inline Matrix3 rotation_from_quaternion(const Quaternion& q) {
   const float x = q[0], y = q[1], z = q[2], w = q[3];
-  return {1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-          2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-          2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)};
+  return {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+          2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+          2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
 }
 
 inline Quaternion slerp(const Quaternion& q0, Quaternion q1, float s) {

@@ -34,10 +34,9 @@ void standard_normals(uint64_t seed, uint64_t request, LatentStage stage, float 
   // 2^-32 scaled words in (0, 1]: the log never sees 0.
   auto unit = [](uint32_t word) { return (static_cast<double>(word) + 1.0) * 0x1.0p-32; };
   for (size_t i = 0; i < out.size(); i += 4) {
-    const PhiloxCounter block = philox4x32_10(
-        {static_cast<uint32_t>(request), static_cast<uint32_t>(stage), static_cast<uint32_t>(i / 4),
-         static_cast<uint32_t>(request >> 32)},
-        key);
+    const PhiloxCounter block = philox4x32_10({static_cast<uint32_t>(request), static_cast<uint32_t>(stage),
+                                               static_cast<uint32_t>(i / 4), static_cast<uint32_t>(request >> 32)},
+                                              key);
     for (size_t pair = 0; pair < 2; ++pair) {
       const double radius = std::sqrt(-2.0 * std::log(unit(block[2 * pair])));
       const double angle = kTwoPi * unit(block[2 * pair + 1]);

@@ -39,7 +39,8 @@ AxisAngle axis_angle_from_rotation(const Matrix3& m) {
     return {static_cast<float>(col[0] * angle), static_cast<float>(col[1] * angle), static_cast<float>(col[2] * angle)};
   }
   const double scale = angle / sin2;
-  return {static_cast<float>(axis[0] * scale), static_cast<float>(axis[1] * scale), static_cast<float>(axis[2] * scale)};
+  return {static_cast<float>(axis[0] * scale), static_cast<float>(axis[1] * scale),
+          static_cast<float>(axis[2] * scale)};
 }
 
 std::array<float, 6> rot6d_from_rotation(const Matrix3& m) { return {m[0], m[1], m[2], m[3], m[4], m[5]}; }

@@ -47,7 +47,9 @@ struct MeshBuilder {
   // consistently oriented; part() then turns it outward.
   void join(const std::vector<uint32_t>& a, const std::vector<uint32_t>& b) {
     const size_t n = std::max(a.size(), b.size());
-    const auto at = [n](const std::vector<uint32_t>& ring, size_t j) { return ring.size() == 1 ? ring[0] : ring[j % n]; };
+    const auto at = [n](const std::vector<uint32_t>& ring, size_t j) {
+      return ring.size() == 1 ? ring[0] : ring[j % n];
+    };
     for (size_t j = 0; j < n; ++j) {
       if (a.size() > 1) triangles.insert(triangles.end(), {at(a, j), at(a, j + 1), at(b, j + 1)});
       if (b.size() > 1) triangles.insert(triangles.end(), {at(a, j), at(b, j + 1), at(b, j)});
@@ -211,7 +213,8 @@ struct BuiltinObject {
   const char* name;
   ObjectMesh (*make)();
 };
-constexpr BuiltinObject kBuiltinObjects[] = {{"mug", make_mug}, {"bottle", make_bottle}, {"box", make_box}, {"bowl", make_bowl}, {"ball", make_ball}, {"crate", make_crate}};
+constexpr BuiltinObject kBuiltinObjects[] = {{"mug", make_mug},   {"bottle", make_bottle}, {"box", make_box},
+                                             {"bowl", make_bowl}, {"ball", make_ball},     {"crate", make_crate}};
 
 }  // namespace
 

@@ -1,9 +1,9 @@
 #include "runtime/object/mesh_import.hpp"
 
-#include <assimp/IOSystem.hpp>
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/IOSystem.hpp>
+#include <assimp/Importer.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -57,8 +57,9 @@ void check_raw_meshes(const std::string& where, const aiScene& scene) {
       if (face.mNumIndices == 0) throw Error(where + ": face " + std::to_string(f) + label + " lists no vertices");
       for (unsigned k = 0; k < face.mNumIndices; ++k)
         if (face.mIndices[k] >= mesh->mNumVertices)
-          throw Error(where + ": face " + std::to_string(f) + label + " uses vertex " + std::to_string(face.mIndices[k]) +
-                      ", but the " + (label.empty() ? "file" : "mesh") + " has " + vertex_phrase(mesh->mNumVertices));
+          throw Error(where + ": face " + std::to_string(f) + label + " uses vertex " +
+                      std::to_string(face.mIndices[k]) + ", but the " + (label.empty() ? "file" : "mesh") + " has " +
+                      vertex_phrase(mesh->mNumVertices));
     }
     // Vertex indices as assimp numbers them: the file's order for a PLY or a point cloud, the
     // order the faces use them for an OBJ; the coordinates in the message find the line.
@@ -117,7 +118,8 @@ void weld_by_position(std::vector<float>& vertices, std::vector<uint32_t>& trian
   std::vector<float> welded;
   welded.reserve(vertices.size());
   for (size_t v = 0; v < remap.size(); ++v) {
-    const PositionKey key{float_bits(vertices[3 * v]), float_bits(vertices[3 * v + 1]), float_bits(vertices[3 * v + 2])};
+    const PositionKey key{float_bits(vertices[3 * v]), float_bits(vertices[3 * v + 1]),
+                          float_bits(vertices[3 * v + 2])};
     const auto [entry, inserted] = index_of.try_emplace(key, uint32_t(welded.size() / 3));
     if (inserted) welded.insert(welded.end(), {vertices[3 * v], vertices[3 * v + 1], vertices[3 * v + 2]});
     remap[v] = entry->second;
@@ -128,13 +130,15 @@ void weld_by_position(std::vector<float>& vertices, std::vector<uint32_t>& trian
 
 }  // namespace
 
-ImportedGeometry import_object_file(const std::string& where, std::span<const std::byte> file, ObjectFileFormat format) {
+ImportedGeometry import_object_file(const std::string& where, std::span<const std::byte> file,
+                                    ObjectFileFormat format) {
   Assimp::Importer importer;
   importer.SetIOHandler(new NoFileAccess);  // the importer owns and deletes it
   const char* hint = format == ObjectFileFormat::obj ? "obj" : "ply";
   const aiScene* scene = importer.ReadFileFromMemory(file.data(), file.size(), 0, hint);
   const std::string kind = format == ObjectFileFormat::obj ? "OBJ" : "PLY";
-  if (scene == nullptr) throw Error(where + ": cannot parse it as " + kind + ": " + one_line(importer.GetErrorString()));
+  if (scene == nullptr)
+    throw Error(where + ": cannot parse it as " + kind + ": " + one_line(importer.GetErrorString()));
   check_raw_meshes(where, *scene);
   set_primitive_types_from_faces(*scene);
   scene = importer.ApplyPostProcessing(aiProcess_Triangulate);
@@ -151,7 +155,8 @@ ImportedGeometry import_object_file(const std::string& where, std::span<const st
     for (unsigned c = 0; c < node->mNumChildren; ++c)
       pending.emplace_back(node->mChildren[c], transform * node->mChildren[c]->mTransformation);
     for (unsigned i = 0; i < node->mNumMeshes; ++i) {
-      if (node->mMeshes[i] >= scene->mNumMeshes) throw Error(where + ": assimp returned a node with no mesh " + std::to_string(node->mMeshes[i]));
+      if (node->mMeshes[i] >= scene->mNumMeshes)
+        throw Error(where + ": assimp returned a node with no mesh " + std::to_string(node->mMeshes[i]));
       const aiMesh& mesh = *scene->mMeshes[node->mMeshes[i]];
       const size_t first = geometry.vertices.size() / 3;
       if (first + mesh.mNumVertices > UINT32_MAX) throw Error(where + ": more than 2^32 vertices");
@@ -162,21 +167,25 @@ ImportedGeometry import_object_file(const std::string& where, std::span<const st
       faces += mesh.mNumFaces;
       for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
         const aiFace& face = mesh.mFaces[f];
-        if (face.mNumIndices == 1) ++points;
-        else if (face.mNumIndices == 2) ++lines;
+        if (face.mNumIndices == 1)
+          ++points;
+        else if (face.mNumIndices == 2)
+          ++lines;
         else if (face.mNumIndices == 3)
           for (unsigned k = 0; k < 3; ++k) geometry.triangles.push_back(uint32_t(first + face.mIndices[k]));
         else
-          throw Error(where + ": assimp left a face of " + std::to_string(face.mNumIndices) + " vertices untriangulated");
+          throw Error(where + ": assimp left a face of " + std::to_string(face.mNumIndices) +
+                      " vertices untriangulated");
       }
     }
   }
 
   if (points + lines > 0) {
-    const std::string ignored = std::to_string(lines) + (lines == 1 ? " line" : " lines") + " and " + std::to_string(points) +
-                                (points == 1 ? " point primitive" : " point primitives");
+    const std::string ignored = std::to_string(lines) + (lines == 1 ? " line" : " lines") + " and " +
+                                std::to_string(points) + (points == 1 ? " point primitive" : " point primitives");
     geometry.notes.push_back(geometry.triangles.empty()
-                                 ? where + ": has " + ignored + " and no triangles; it is read as a point cloud of its vertices"
+                                 ? where + ": has " + ignored +
+                                       " and no triangles; it is read as a point cloud of its vertices"
                                  : where + ": its " + ignored + " are not surface and were ignored");
   }
   // A file with faces has its vertices repeated per corner (OBJ); a plain point list keeps

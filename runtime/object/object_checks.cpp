@@ -34,8 +34,8 @@ std::string format_point(double x, double y, double z) {
 
 void check_points(const std::string& where, std::span<const float> points, const char* what, const char* what_plural) {
   if (points.size() % 3 != 0)
-    throw Error(where + ": " + std::to_string(points.size()) + " coordinates is not a whole number of " +
-                what_plural + " (x, y, z each)");
+    throw Error(where + ": " + std::to_string(points.size()) + " coordinates is not a whole number of " + what_plural +
+                " (x, y, z each)");
   if (points.empty()) throw Error(where + ": has no " + what_plural + "; an object needs at least 1");
   for (size_t i = 0; i < points.size(); i += 3) {
     if (std::isfinite(points[i]) && std::isfinite(points[i + 1]) && std::isfinite(points[i + 2])) continue;
@@ -57,7 +57,8 @@ double triangle_area(std::span<const float> vertices, uint32_t a, uint32_t b, ui
 
 double surface_area(std::span<const float> vertices, std::span<const uint32_t> triangles) {
   double total = 0;
-  for (size_t t = 0; t + 2 < triangles.size(); t += 3) total += triangle_area(vertices, triangles[t], triangles[t + 1], triangles[t + 2]);
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3)
+    total += triangle_area(vertices, triangles[t], triangles[t + 1], triangles[t + 2]);
   return total;
 }
 
@@ -78,7 +79,8 @@ double signed_volume(std::span<const float> vertices, std::span<const uint32_t> 
 void check_mesh(const std::string& where, std::span<const float> vertices, std::span<const uint32_t> triangles) {
   check_points(where, vertices, "vertex", "vertices");
   if (triangles.size() % 3 != 0)
-    throw Error(where + ": " + std::to_string(triangles.size()) + " triangle indices is not a whole number of triangles");
+    throw Error(where + ": " + std::to_string(triangles.size()) +
+                " triangle indices is not a whole number of triangles");
   if (triangles.empty()) throw Error(where + ": has no triangles");
   const size_t vertex_count = vertices.size() / 3;
   for (size_t i = 0; i < triangles.size(); ++i)
@@ -88,7 +90,9 @@ void check_mesh(const std::string& where, std::span<const float> vertices, std::
   const double area = surface_area(vertices, triangles);
   const size_t triangle_count = triangles.size() / 3;
   if (!(area > 0))
-    throw Error(where + ": " + (triangle_count == 1 ? std::string("its 1 triangle has") : "its " + std::to_string(triangle_count) + " triangles have") +
+    throw Error(where + ": " +
+                (triangle_count == 1 ? std::string("its 1 triangle has")
+                                     : "its " + std::to_string(triangle_count) + " triangles have") +
                 " zero total area (a degenerate mesh: every triangle is a line or a point)");
 }
 
@@ -127,8 +131,9 @@ std::vector<std::string> placement_warnings(const std::string& name, std::span<c
   std::vector<std::string> warnings;
   const float reach = max_distance_from_origin(points);
   if (reach > kObjectReachWarning)
-    warnings.push_back("object '" + name + "' reaches " + format_metres(reach) + " m from its origin; the BPS basis covers " +
-                       format_metres(kBpsBallRadius) + " m, so its far parts are not seen by the goal net");
+    warnings.push_back("object '" + name + "' reaches " + format_metres(reach) +
+                       " m from its origin; the BPS basis covers " + format_metres(kBpsBallRadius) +
+                       " m, so its far parts are not seen by the goal net");
   const size_t count = points.size() / 3;
   double sum[3] = {0, 0, 0};
   for (size_t i = 0; i < points.size(); ++i) sum[i % 3] += points[i];
@@ -137,8 +142,10 @@ std::vector<std::string> placement_warnings(const std::string& name, std::span<c
     const double offset = std::sqrt(cx * cx + cy * cy + cz * cz);
     if (offset > kObjectCentroidWarning)
       warnings.push_back("object '" + name + "' has its centroid " + format_metres(offset) +
-                         " m from its origin; its pose refers to the origin and the BPS ball (" + format_metres(kBpsBallRadius) +
-                         " m) is centred there, so the object may sit away from where it is expected (recentre the file if this is not intended)");
+                         " m from its origin; its pose refers to the origin and the BPS ball (" +
+                         format_metres(kBpsBallRadius) +
+                         " m) is centred there, so the object may sit away from where it is expected (recentre the "
+                         "file if this is not intended)");
   }
   return warnings;
 }

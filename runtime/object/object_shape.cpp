@@ -9,8 +9,8 @@
 #include <system_error>
 
 #include "runtime/object/mesh_import.hpp"
-#include "runtime/object/object_checks.hpp"
 #include "runtime/object/obj_layout_check.hpp"
+#include "runtime/object/object_checks.hpp"
 #include "runtime/object/ply_layout_check.hpp"
 #include "toho/error.hpp"
 #include "toho/object.hpp"
@@ -24,10 +24,11 @@ constexpr uintmax_t kMaxObjectFileBytes = uintmax_t(256) << 20;
 
 void check_options(const std::string& where, const ObjectLoadOptions& options) {
   if (options.sample_count < 1 || options.sample_count > kMaxObjectSamples)
-    throw Error(where + ": ObjectLoadOptions::sample_count must be in 1.." + std::to_string(kMaxObjectSamples) + ", not " +
-                std::to_string(options.sample_count));
+    throw Error(where + ": ObjectLoadOptions::sample_count must be in 1.." + std::to_string(kMaxObjectSamples) +
+                ", not " + std::to_string(options.sample_count));
   if (!std::isfinite(options.scale) || !(options.scale > 0))
-    throw Error(where + ": ObjectLoadOptions::scale must be a positive finite number, not " + std::to_string(options.scale));
+    throw Error(where + ": ObjectLoadOptions::scale must be a positive finite number, not " +
+                std::to_string(options.scale));
 }
 
 void apply_scale(std::vector<float>& coordinates, float scale) {
@@ -74,15 +75,16 @@ std::vector<std::byte> read_object_file(const std::filesystem::path& path, const
   const uintmax_t size = std::filesystem::file_size(path, error);
   if (error) throw Error(where + ": cannot read its size: " + error.message());
   if (size > kMaxObjectFileBytes)
-    throw Error(where + ": " + std::to_string(size >> 20) + " MiB is over the " + std::to_string(kMaxObjectFileBytes >> 20) +
-                " MiB limit for an object file");
+    throw Error(where + ": " + std::to_string(size >> 20) + " MiB is over the " +
+                std::to_string(kMaxObjectFileBytes >> 20) + " MiB limit for an object file");
   if (size == 0) throw Error(where + ": the file is empty");
 
   const std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!file) throw Error(where + ": cannot open: " + std::strerror(errno));
   std::vector<std::byte> bytes(static_cast<size_t>(size));
   if (std::fread(bytes.data(), 1, bytes.size(), file.get()) != bytes.size())
-    throw Error(where + ": cannot read it: " + (std::ferror(file.get()) ? std::strerror(errno) : "it got shorter while read"));
+    throw Error(where +
+                ": cannot read it: " + (std::ferror(file.get()) ? std::strerror(errno) : "it got shorter while read"));
   return bytes;
 }
 
@@ -92,10 +94,13 @@ ObjectShape load_object(const std::filesystem::path& path, const ObjectLoadOptio
   const std::string where = path.string();
   const std::string extension = lowercase(path.extension().string());
   object::ObjectFileFormat format;
-  if (extension == ".obj") format = object::ObjectFileFormat::obj;
-  else if (extension == ".ply") format = object::ObjectFileFormat::ply;
+  if (extension == ".obj")
+    format = object::ObjectFileFormat::obj;
+  else if (extension == ".ply")
+    format = object::ObjectFileFormat::ply;
   else
-    throw Error(where + ": unsupported object format " + (extension.empty() ? std::string("(no extension)") : "'" + extension + "'") +
+    throw Error(where + ": unsupported object format " +
+                (extension.empty() ? std::string("(no extension)") : "'" + extension + "'") +
                 "; toho reads .obj and .ply (a mesh, or vertices without faces as a point cloud)");
   check_options(where, options);
 
@@ -109,7 +114,8 @@ ObjectShape load_object(const std::filesystem::path& path, const ObjectLoadOptio
   apply_scale(geometry.vertices, options.scale);
   ObjectShape shape = geometry.triangles.empty()
                           ? shape_from_points(where, path.stem().string(), std::move(geometry.vertices))
-                          : shape_from_mesh(where, path.stem().string(), std::move(geometry.vertices), std::move(geometry.triangles), options);
+                          : shape_from_mesh(where, path.stem().string(), std::move(geometry.vertices),
+                                            std::move(geometry.triangles), options);
   shape.warnings.insert(shape.warnings.begin(), geometry.notes.begin(), geometry.notes.end());
   return shape;
 }

@@ -25,7 +25,7 @@ struct ScalarType {
 
 struct PlyProperty {
   std::string name;
-  ScalarType type;        // a list's item type
+  ScalarType type;  // a list's item type
   bool is_list = false;
   ScalarType count_type;  // a list's count type
 };
@@ -96,10 +96,14 @@ PlyHeader read_header(const std::string& where, std::string_view text) {
     if (words.empty() || words[0] == "comment" || words[0] == "obj_info") continue;
     if (words[0] == "end_header") break;
     if (words[0] == "format") {
-      if (words.size() >= 2 && words[1] == "ascii") header.format = PlyFormat::ascii;
-      else if (words.size() >= 2 && words[1] == "binary_little_endian") header.format = PlyFormat::binary_little_endian;
-      else if (words.size() >= 2 && words[1] == "binary_big_endian") header.format = PlyFormat::binary_big_endian;
-      else throw bad_line("the format must be ascii, binary_little_endian or binary_big_endian");
+      if (words.size() >= 2 && words[1] == "ascii")
+        header.format = PlyFormat::ascii;
+      else if (words.size() >= 2 && words[1] == "binary_little_endian")
+        header.format = PlyFormat::binary_little_endian;
+      else if (words.size() >= 2 && words[1] == "binary_big_endian")
+        header.format = PlyFormat::binary_big_endian;
+      else
+        throw bad_line("the format must be ascii, binary_little_endian or binary_big_endian");
       has_format = true;
     } else if (words[0] == "element") {
       if (words.size() != 3) throw bad_line("an element line is 'element <name> <count>'");
@@ -141,11 +145,13 @@ PlyHeader read_header(const std::string& where, std::string_view text) {
 }
 
 void check_vertex_element(const std::string& where, const PlyHeader& header) {
-  const auto vertex = std::find_if(header.elements.begin(), header.elements.end(), [](const PlyElement& e) { return e.name == "vertex"; });
+  const auto vertex = std::find_if(header.elements.begin(), header.elements.end(),
+                                   [](const PlyElement& e) { return e.name == "vertex"; });
   if (vertex == header.elements.end()) throw Error(where + ": the PLY header declares no 'vertex' element");
   if (vertex->count == 0) throw Error(where + ": the file has no vertices (PLY element vertex 0)");
   for (const char* axis : {"x", "y", "z"})
-    if (std::none_of(vertex->properties.begin(), vertex->properties.end(), [&](const PlyProperty& p) { return p.name == axis; }))
+    if (std::none_of(vertex->properties.begin(), vertex->properties.end(),
+                     [&](const PlyProperty& p) { return p.name == axis; }))
       throw Error(where + ": the PLY 'vertex' element has no '" + axis + "' property");
 }
 
@@ -181,9 +187,9 @@ void walk_ascii(const std::string& where, const PlyHeader& header, std::string_v
       size_t next = 0;
       for (const PlyProperty& property : element.properties) {
         if (next >= values.size())
-          throw Error(where + ": the line of " + instance_name(element, i) + " ends after " + std::to_string(values.size()) +
-                      (values.size() == 1 ? " value" : " values") + ", before its '" + printable(property.name) +
-                      "' (a truncated or corrupt file)");
+          throw Error(where + ": the line of " + instance_name(element, i) + " ends after " +
+                      std::to_string(values.size()) + (values.size() == 1 ? " value" : " values") + ", before its '" +
+                      printable(property.name) + "' (a truncated or corrupt file)");
         if (!property.is_list) {
           ++next;
           continue;
@@ -193,11 +199,12 @@ void walk_ascii(const std::string& where, const PlyHeader& header, std::string_v
         const char* last = count_text.data() + count_text.size();
         const auto [rest, error] = std::from_chars(count_text.data(), last, count);
         if (error != std::errc() || rest != last)
-          throw Error(where + ": " + instance_name(element, i) + " has list count '" + printable(count_text) + "' for '" +
-                      printable(property.name) + "', not a non-negative integer");
+          throw Error(where + ": " + instance_name(element, i) + " has list count '" + printable(count_text) +
+                      "' for '" + printable(property.name) + "', not a non-negative integer");
         if (count > values.size() - next)
           throw Error(where + ": " + instance_name(element, i) + " lists " + std::to_string(count) + " values for '" +
-                      printable(property.name) + "', but its line has " + std::to_string(values.size() - next) + " more");
+                      printable(property.name) + "', but its line has " + std::to_string(values.size() - next) +
+                      " more");
         next += size_t(count);
       }
     }
@@ -234,7 +241,8 @@ void walk_binary(const std::string& where, const PlyHeader& header, std::span<co
         uint64_t count = read_unsigned(&data[position], property.count_type, big_endian);
         const uint64_t sign_bit = uint64_t(1) << (8 * property.count_type.bytes - 1);
         if (property.count_type.is_signed && (count & sign_bit) != 0)
-          throw Error(where + ": " + instance_name(element, i) + " has a negative list count for '" + printable(property.name) + "'");
+          throw Error(where + ": " + instance_name(element, i) + " has a negative list count for '" +
+                      printable(property.name) + "'");
         position += head;
         if (count > (data.size() - position) / property.type.bytes)
           throw Error(where + ": " + instance_name(element, i) + " lists " + std::to_string(count) + " values for '" +
@@ -251,8 +259,10 @@ void check_ply_layout(const std::string& where, std::span<const std::byte> file)
   if (!text.starts_with("ply") && !text.starts_with("PLY")) return;  // assimp names the bad magic
   const PlyHeader header = read_header(where, text.substr(0, std::min(text.size(), kMaxHeaderBytes)));
   check_vertex_element(where, header);
-  if (header.format == PlyFormat::ascii) walk_ascii(where, header, text.substr(header.data_begin));
-  else walk_binary(where, header, file.subspan(header.data_begin));
+  if (header.format == PlyFormat::ascii)
+    walk_ascii(where, header, text.substr(header.data_begin));
+  else
+    walk_binary(where, header, file.subspan(header.data_begin));
 }
 
 }  // namespace toho::object

@@ -32,7 +32,8 @@ std::vector<float> sample_surface_points(std::span<const float> vertices, std::s
     // The first triangle whose cumulative area passes the target: a zero-area triangle adds
     // nothing to the sum, so it is never the first to pass.
     const double target = random.uniform() * total;
-    size_t t = size_t(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), target) - cumulative_area.begin());
+    size_t t =
+        size_t(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), target) - cumulative_area.begin());
     if (t >= triangle_count) t = last_with_area;  // u * total rounded up to total
     // Uniform in the triangle: barycentric (1 - s, s (1 - r2), s r2) with s = sqrt(r1).
     const double s = std::sqrt(random.uniform());

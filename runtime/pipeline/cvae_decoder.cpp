@@ -185,8 +185,8 @@ CvaeDecoder::CvaeDecoder(Backend& backend, const Model& model, std::string_view 
 
   // rb2 (in + hidden -> hidden): the x0 columns carry the Norm, the x columns the bias (with
   // the Norm's shift), so that the second op is the same kernel variant as every fc2.
-  for (const auto& [name, x0_part, x_part] : {std::tuple{"fc1", &rb2_fc1_x0_, &rb2_fc1_x_},
-                                               std::tuple{"fc3", &rb2_fc3_x0_, &rb2_fc3_x_}}) {
+  for (const auto& [name, x0_part, x_part] :
+       {std::tuple{"fc1", &rb2_fc1_x0_, &rb2_fc1_x_}, std::tuple{"fc3", &rb2_fc3_x0_, &rb2_fc3_x_}}) {
     const HostLinear full = w.linear(p + "rb2." + name, in + hidden, hidden);
     HostLinear folded = fold_norm(columns(full.weight, in + hidden, 0, in), full.bias, mean, std_dev);
     *x_part = make({columns(full.weight, in + hidden, in, hidden), std::move(folded.bias)}, hidden);
@@ -233,7 +233,8 @@ Tensor CvaeDecoder::forward(const Tensor& x, uint32_t rows) const {
   if (rows == 0) throw Error(where + "rows must be > 0");
   if (!x.valid() || x.size() < uint64_t{rows} * input_size_) {
     throw Error(where + "x has " + std::to_string(x.valid() ? x.size() : 0) + " elements; " + std::to_string(rows) +
-                " rows x " + std::to_string(input_size_) + " inputs need " + std::to_string(uint64_t{rows} * input_size_));
+                " rows x " + std::to_string(input_size_) + " inputs need " +
+                std::to_string(uint64_t{rows} * input_size_));
   }
   const uint64_t widest = std::max({input_size_, hidden_size_, output_size_});
   if (4ull * rows * widest > backend_.max_op_tensor_bytes()) {

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <optional>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -32,16 +32,16 @@ using runtime::Vec3;
 struct Prepared {
   size_t index = 0;
   CanonicalFrame frame;
-  Vec3 pelvis{};                    // rest J_0 after the shape blend
-  std::vector<float> start;         // 6 joints + 3, canonical
-  Matrix3 object_rotation{};        // canonical
-  Vec3 object_translation{};        // canonical
+  Vec3 pelvis{};              // rest J_0 after the shape blend
+  std::vector<float> start;   // 6 joints + 3, canonical
+  Matrix3 object_rotation{};  // canonical
+  Vec3 object_translation{};  // canonical
   uint32_t task = 0, goal_task = 0;
   std::vector<float> tau_approach, tau_manipulation;  // the manipulation's starts at 0
-  bool manipulation_starts_at_zero = false;  // the caller's schedule did (else 0 was added)
+  bool manipulation_starts_at_zero = false;           // the caller's schedule did (else 0 was added)
   std::vector<float> z_object, z_touch, z_task;
   const MotionKeyframes* keyframes = nullptr;  // the request's own: stages 1 and 2 are skipped
-  std::vector<std::string> warnings;  // the request runs; these go into its GeneratedMotion
+  std::vector<std::string> warnings;           // the request runs; these go into its GeneratedMotion
 };
 
 // A · B, row-major; runtime/math has no 3x3 product of its own.
@@ -138,7 +138,8 @@ RowLayout lay_out_rows(std::span<const Prepared> chunk, std::span<const Generate
     }
   }
   return {std::move(segment_pieces), std::move(request_pieces), std::move(manipulation_pieces),
-          std::move(posed_pieces), std::move(refine_pieces), std::move(taus), std::move(times)};
+          std::move(posed_pieces),   std::move(refine_pieces),  std::move(taus),
+          std::move(times)};
 }
 
 // What stage 3 records for the stages after it. `scratch` and `motion` are its own inputs and
@@ -238,7 +239,8 @@ std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, con
   if (!error.empty()) return error;
   p.index = index;
   p.task = checked.task;
-  p.goal_task = static_cast<uint32_t>(std::find(m.goal_tasks.begin(), m.goal_tasks.end(), q.task) - m.goal_tasks.begin());
+  p.goal_task =
+      static_cast<uint32_t>(std::find(m.goal_tasks.begin(), m.goal_tasks.end(), q.task) - m.goal_tasks.begin());
   if (q.keyframes) p.keyframes = &*q.keyframes;
   p.tau_approach = std::move(checked.tau_approach);
   std::vector<float> manipulation = std::move(checked.tau_manipulation);
@@ -250,7 +252,8 @@ std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, con
 
   // Outside what the model was trained on: a warning per figure, the request still runs.
   if (m.envelope && q.object) {
-    const runtime::RequestFigures figures = runtime::request_figures(*q.object, p.object_rotation, p.object_translation);
+    const runtime::RequestFigures figures =
+        runtime::request_figures(*q.object, p.object_rotation, p.object_translation);
     for (const auto& w : runtime::envelope_warnings(*m.envelope, figures, q.betas)) {
       p.warnings.push_back("request " + std::to_string(index) + ": " + w);
     }
@@ -270,7 +273,7 @@ std::string Generator::Impl::prepare(const GenerateRequest& q, size_t index, con
 // From the checked start pose (6D per joint, world): the shaped pelvis, the request's canonical
 // frame and, in it, the start (its root turned, then t_c) and the object's initial pose.
 void Generator::Impl::place_in_canonical_frame(const GenerateRequest& q, std::span<const float> start_pose,
-                                              Prepared& p) const {
+                                               Prepared& p) const {
   // The shaped pelvis J_0 = joint_template[0] + joint_shapedirs[0] · β.
   for (int c = 0; c < 3; ++c) {
     double x = body.joint_template[c];
@@ -331,7 +334,8 @@ Tensor Generator::Impl::record_stage2_goal_net(std::span<const Prepared> chunk,
       } else {
         goal_t.insert(goal_t.end(), 3, 0.0f);
       }
-      for (uint32_t t = 0; t < m.goal_tasks.size(); ++t) goal_onehot.push_back(t == (block == 0 ? 0u : p.goal_task) ? 1.0f : 0.0f);
+      for (uint32_t t = 0; t < m.goal_tasks.size(); ++t)
+        goal_onehot.push_back(t == (block == 0 ? 0u : p.goal_task) ? 1.0f : 0.0f);
       const auto& zz = block == 0 ? p.z_touch : p.z_task;
       goal_z.insert(goal_z.end(), zz.begin(), zz.end());
     }
@@ -354,7 +358,8 @@ Tensor Generator::Impl::record_stage2_goal_net(std::span<const Prepared> chunk,
   backend.object_placement({n, sampler.output_size(), goal_stride, m.betas},
                            {&sampler_out, &initial, &goal_input, &bps_rot});
   const Tensor points_t = upload(backend, all_points);
-  backend.bps_encode({2 * n, points, m.bps_points, goal_stride, m.betas + 3}, {&points_t, &bps_rot, &basis, &goal_input});
+  backend.bps_encode({2 * n, points, m.bps_points, goal_stride, m.betas + 3},
+                     {&points_t, &bps_rot, &basis, &goal_input});
   return goal.forward(goal_input, 2 * n);
 }
 
@@ -394,9 +399,18 @@ Generator::Impl::Pending Generator::Impl::record_chunk(std::span<const Prepared>
   end_stage(3);
   const Stage4Posed posed = record_stage4_body_and_object(motion, layout, n, initial_t, options.refine);
   end_stage(4);
-  Pending pending{chunk, std::move(layout.request_pieces), std::move(layout.taus), motion.contact_count,
-                  motion.rotations, motion.translations, posed.body.joints, posed.object_rotations,
-                  posed.object_translations, sampler_out, goal_out, motion.contacts};
+  Pending pending{chunk,
+                  std::move(layout.request_pieces),
+                  std::move(layout.taus),
+                  motion.contact_count,
+                  motion.rotations,
+                  motion.translations,
+                  posed.body.joints,
+                  posed.object_rotations,
+                  posed.object_translations,
+                  sampler_out,
+                  goal_out,
+                  motion.contacts};
   if (options.refine) {
     record_stage5_refinement(pending, motion.shapes, posed.body, initial_t, requests, layout.times,
                              layout.refine_pieces, layout.manipulation_pieces, options.refine_settings);
@@ -447,8 +461,8 @@ Stage3Motion Generator::Impl::record_stage3_motion(std::span<const Prepared> chu
   Tensor key_rotations = backend.create_tensor(2ull * n * 2 * joints * 9);
   Tensor key_translations = backend.create_tensor(2ull * n * 6);
   Tensor frames = backend.create_tensor(2ull * n * 4);
-  backend.segment_keyframes({n, joints, goal.output_size()},
-                            {&goal_out, &start_t, &shapes.rest_joints, &x_h, &key_rotations, &key_translations, &frames});
+  backend.segment_keyframes({n, joints, goal.output_size()}, {&goal_out, &start_t, &shapes.rest_joints, &x_h,
+                                                              &key_rotations, &key_translations, &frames});
   const Motion motion = inbetweener.synthesize_on_device(x_h, key_rotations, key_translations, 2 * n);
   const auto rows = static_cast<uint32_t>(layout.taus.size());
   const uint32_t contact_count = m.contact_head ? m.contact_markers : 0;
@@ -459,8 +473,9 @@ Stage3Motion Generator::Impl::record_stage3_motion(std::span<const Prepared> chu
   motion.record(layout.segment_pieces, tau, rows, rotations, translations, contact_count > 0 ? &contacts : nullptr);
   backend.segment_to_canonical({layout.segment_pieces, rows, n, joints},
                                {&frames, &shapes.rest_joints, &rotations, &translations});
-  return {shapes, contact_count, rotations, translations, contacts,
-          {betas_t, start_t, x_h, key_rotations, key_translations, frames, tau}, motion};
+  return {shapes,       contact_count, rotations,
+          translations, contacts,      {betas_t, start_t, x_h, key_rotations, key_translations, frames, tau},
+          motion};
 }
 
 // Stage 4, the body and the object: reads stage 3's motion and shapes and the objects' initial
@@ -506,16 +521,16 @@ void Generator::Impl::record_stage5_refinement(Pending& pending, const BodyShape
   const Tensor time_t = upload(backend, times);
   Tensor plan = backend.create_tensor(uint64_t{rows} * kRefinePlan);
   Tensor summary = backend.create_tensor(uint64_t{n} * kRefineSummary);
-  RefinePoseParams params{pieces, rows, n, rig.marker_count(), with_points ? points : 0u, sampler.output_size(), {},
-                          settings};
-  backend.refine_pose(params, {&posed.joints, &posed.transforms, &posed.markers, &contacts, &time_t, &initial,
-                               &pending.sampler_out, with_points ? &points_t : nullptr, &pending.rotations,
-                               &pending.translations, &plan, &summary});
-  const BodyFrames refined = rig.pose(shapes, pending.request_pieces, rows, pending.rotations, pending.translations,
-                                      {true, false});
-  backend.attach_object({manipulation_pieces, rows, n, params.rig.wrist},
-                        {&refined.joints, &refined.transforms, &initial, &pending.object_rotations,
-                         &pending.object_translations});
+  RefinePoseParams params{pieces, rows,    n, rig.marker_count(), with_points ? points : 0u, sampler.output_size(),
+                          {},     settings};
+  backend.refine_pose(
+      params, {&posed.joints, &posed.transforms, &posed.markers, &contacts, &time_t, &initial, &pending.sampler_out,
+               with_points ? &points_t : nullptr, &pending.rotations, &pending.translations, &plan, &summary});
+  const BodyFrames refined =
+      rig.pose(shapes, pending.request_pieces, rows, pending.rotations, pending.translations, {true, false});
+  backend.attach_object(
+      {manipulation_pieces, rows, n, params.rig.wrist},
+      {&refined.joints, &refined.transforms, &initial, &pending.object_rotations, &pending.object_translations});
   pending.joints = refined.joints;
   pending.refine = settings;
   pending.raw_markers = posed.markers;
@@ -578,10 +593,10 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
         g.joints.insert(g.joints.end(), {jw[0] + f.origin[0], jw[1], jw[2] + f.origin[2]});
       }
       // t_w = Y^T (t_c + J_0) + o - J_0.
-      const Vec3 tw = f.to_world({trans[row * 3] + p.pelvis[0], trans[row * 3 + 1] + p.pelvis[1],
-                                  trans[row * 3 + 2] + p.pelvis[2]});
-      g.translation.insert(g.translation.end(), {tw[0] + f.origin[0] - p.pelvis[0], tw[1] - p.pelvis[1],
-                                                 tw[2] + f.origin[2] - p.pelvis[2]});
+      const Vec3 tw = f.to_world(
+          {trans[row * 3] + p.pelvis[0], trans[row * 3 + 1] + p.pelvis[1], trans[row * 3 + 2] + p.pelvis[2]});
+      g.translation.insert(g.translation.end(),
+                           {tw[0] + f.origin[0] - p.pelvis[0], tw[1] - p.pelvis[1], tw[2] + f.origin[2] - p.pelvis[2]});
       if (manipulation) {
         Matrix3 orc;
         std::copy_n(obj_rot.begin() + static_cast<std::ptrdiff_t>(row * 9), 9, orc.begin());
@@ -591,7 +606,8 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
         g.object_translation.insert(g.object_translation.end(), {otw[0] + f.origin[0], otw[1], otw[2] + f.origin[2]});
       } else {
         g.object_rotation.insert(g.object_rotation.end(), q.object_rotation.begin(), q.object_rotation.end());
-        g.object_translation.insert(g.object_translation.end(), q.object_translation.begin(), q.object_translation.end());
+        g.object_translation.insert(g.object_translation.end(), q.object_translation.begin(),
+                                    q.object_translation.end());
       }
       for (uint32_t c = 0; c < contact_count; ++c) {
         g.contacts.push_back(1.0f / (1.0f + std::exp(-logits[row * contact_count + c])));
@@ -635,7 +651,8 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
       g.refinement = runtime::measure_refinement(in);
     }
     g.final_object_rotation = f.rotate(target_rotation, true);
-    const Vec3 ft = f.to_world({p.object_translation[0] + s[0], p.object_translation[1] + s[1], p.object_translation[2] + s[2]});
+    const Vec3 ft =
+        f.to_world({p.object_translation[0] + s[0], p.object_translation[1] + s[1], p.object_translation[2] + s[2]});
     g.final_object_translation = {ft[0] + f.origin[0], ft[1], ft[2] + f.origin[2]};
   }
   if (profile != nullptr) {
@@ -677,8 +694,8 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
       out[i].error = std::move(error);
       continue;
     }
-    most_frames = std::max<uint64_t>(most_frames,
-                                     p.tau_approach.size() + p.tau_manipulation.size() + 2ull * plan_grid_rows(options));
+    most_frames = std::max<uint64_t>(
+        most_frames, p.tau_approach.size() + p.tau_manipulation.size() + 2ull * plan_grid_rows(options));
     ready.push_back(std::move(p));
   }
   uint32_t per_chunk = chunk_capacity(most_frames);
@@ -711,7 +728,8 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
     }
   };
   // Requests with keyframes skip stages 1 and 2: they form chunks of their own, after the others.
-  const auto keyed = std::stable_partition(ready.begin(), ready.end(), [](const Prepared& p) { return p.keyframes == nullptr; });
+  const auto keyed =
+      std::stable_partition(ready.begin(), ready.end(), [](const Prepared& p) { return p.keyframes == nullptr; });
   const size_t fresh = static_cast<size_t>(keyed - ready.begin());
   for (const auto& [begin, end] : {std::pair<size_t, size_t>{0, fresh}, {fresh, ready.size()}}) {
     for (size_t first = begin; first < end; first += per_chunk) {

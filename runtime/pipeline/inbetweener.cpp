@@ -158,11 +158,13 @@ Motion Inbetweener::synthesize(std::span<const SegmentKeyframes> segments, Inbet
     for (const auto* p : {&seg.start_pose, &seg.end_pose}) {
       if (p->size() != pose) {
         throw Error(where + (p == &seg.start_pose ? "start_pose" : "end_pose") + " has " + std::to_string(p->size()) +
-                    " values, the model needs " + std::to_string(pose) + " (6D x " + std::to_string(joints) + " joints)");
+                    " values, the model needs " + std::to_string(pose) + " (6D x " + std::to_string(joints) +
+                    " joints)");
       }
       for (size_t i = 0; i < p->size(); ++i) {
         if (!std::isfinite((*p)[i])) {
-          throw Error(where + (p == &seg.start_pose ? "start_pose" : "end_pose") + "[" + std::to_string(i) + "] is not finite");
+          throw Error(where + (p == &seg.start_pose ? "start_pose" : "end_pose") + "[" + std::to_string(i) +
+                      "] is not finite");
         }
       }
     }
@@ -197,10 +199,12 @@ Motion Inbetweener::synthesize(std::span<const SegmentKeyframes> segments, Inbet
   PhaseTimer timer(backend_, profile);
   for (uint32_t first = 0; first < sequences; first += group_size) {
     const uint32_t n = std::min(group_size, sequences - first);
-    const Tensor input = upload(backend_, std::span<const float>(x_h).subspan(uint64_t{first} * in_h, uint64_t{n} * in_h));
+    const Tensor input =
+        upload(backend_, std::span<const float>(x_h).subspan(uint64_t{first} * in_h, uint64_t{n} * in_h));
     const uint64_t rotations_per_sequence = 2ull * joints * 9;
-    Tensor rotations = upload(backend_, std::span<const float>(key_rotations)
-                                            .subspan(first * rotations_per_sequence, n * rotations_per_sequence));
+    Tensor rotations = upload(
+        backend_,
+        std::span<const float>(key_rotations).subspan(first * rotations_per_sequence, n * rotations_per_sequence));
     Tensor translations = upload(backend_, std::span<const float>(key_translations).subspan(first * 6ull, n * 6ull));
     state->groups.push_back(synthesize_group(input, std::move(rotations), std::move(translations), first, n, profile));
   }
@@ -224,7 +228,7 @@ uint32_t Inbetweener::group_capacity() const {
 }
 
 Inbetweener::Group Inbetweener::synthesize_group(const Tensor& input, Tensor key_rotations, Tensor key_translations,
-                                            uint32_t first, uint32_t n, InbetweenProfile* profile) const {
+                                                 uint32_t first, uint32_t n, InbetweenProfile* profile) const {
   const ModelManifest& m = weights_->manifest;
   const uint32_t in_h = m.inbetween_input(), hh = m.hyper_hidden;
   const auto connector_size = static_cast<uint32_t>(m.connector_size());
@@ -254,8 +258,15 @@ Inbetweener::Group Inbetweener::synthesize_group(const Tensor& input, Tensor key
   for (const auto& layer : weights_->layers) {
     Tensor weight = backend_.create_tensor(uint64_t{n} * layer.out * layer.w_row_stride);
     Tensor bias = backend_.create_tensor(uint64_t{n} * layer.out);
-    const FmmParams f{n,              layer.out,      layer.in,       layer.w_row_stride, m.fmm_rank,
-                      connector_size, layer.a_offset, layer.b_offset, layer.db_offset};
+    const FmmParams f{n,
+                      layer.out,
+                      layer.in,
+                      layer.w_row_stride,
+                      m.fmm_rank,
+                      connector_size,
+                      layer.a_offset,
+                      layer.b_offset,
+                      layer.db_offset};
     backend_.fmm_synthesize(f, {&connector, &layer.w_shared, &layer.b_shared, &weight, &bias});
     group.weight.push_back(std::move(weight));
     group.bias.push_back(std::move(bias));
@@ -266,8 +277,8 @@ Inbetweener::Group Inbetweener::synthesize_group(const Tensor& input, Tensor key
   return group;
 }
 
-Motion Inbetweener::synthesize_on_device(const Tensor& x_h, const Tensor& key_rotations,
-                                         const Tensor& key_translations, uint32_t sequences) const {
+Motion Inbetweener::synthesize_on_device(const Tensor& x_h, const Tensor& key_rotations, const Tensor& key_translations,
+                                         uint32_t sequences) const {
   const ModelManifest& m = weights_->manifest;
   if (sequences == 0) throw Error("inbetweener: no segments to synthesize");
   if (sequences > group_capacity()) {
@@ -388,38 +399,38 @@ void Motion::record_chunk(const Inbetweener::Group& group, std::span<const Frame
   Backend& backend = *st.backend;
   const uint32_t width_stride = round_up4(m.inr_width), y_stride = round_up4(m.inr_output());
   const uint32_t joints = m.joints, contacts = m.contact_head ? m.contact_markers : 0;
-    Tensor* x = nullptr;
-    Tensor* out = &act_a;
-    const auto& layers = st.weights->layers;
-    for (size_t l = 0; l < layers.size(); ++l) {
-      const bool output_layer = l + 1 == layers.size();
-      Tensor* target = output_layer ? &y : out;
-      InrLayerParams p;
-      p.pieces = pieces;
-      p.rows = rows;
-      p.sequences = group.count;
-      p.out_features = layers[l].out;
-      p.x_features = l == 0 ? 0 : m.inr_width;
-      p.time_frequencies = m.time_frequencies;
-      p.x_row_stride = width_stride;
-      p.w_row_stride = layers[l].w_row_stride;
-      p.y_row_stride = output_layer ? y_stride : width_stride;
-      p.activation = output_layer ? Activation::none : Activation::relu;
-      backend.inr_layer(p, {x, &tau, &group.weight[l], &group.bias[l], target});
-      x = target;
-      out = target == &act_a ? &act_b : &act_a;
-    }
-    timer.end(&InbetweenProfile::inr_seconds);
-    InrOutputParams o;
-    o.pieces = pieces;
-    o.rows = rows;
-    o.sequences = group.count;
-    o.joints = joints;
-    o.y_row_stride = y_stride;
-    o.contact_count = contacts;
-    o.blend_tau = static_cast<float>(m.blend_tau);
-    backend.inr_output(o, {&y, &tau, &group.key_rotations, &group.key_translations, &rotations, &translations,
-                           contacts > 0 ? contact_logits : nullptr});
+  Tensor* x = nullptr;
+  Tensor* out = &act_a;
+  const auto& layers = st.weights->layers;
+  for (size_t l = 0; l < layers.size(); ++l) {
+    const bool output_layer = l + 1 == layers.size();
+    Tensor* target = output_layer ? &y : out;
+    InrLayerParams p;
+    p.pieces = pieces;
+    p.rows = rows;
+    p.sequences = group.count;
+    p.out_features = layers[l].out;
+    p.x_features = l == 0 ? 0 : m.inr_width;
+    p.time_frequencies = m.time_frequencies;
+    p.x_row_stride = width_stride;
+    p.w_row_stride = layers[l].w_row_stride;
+    p.y_row_stride = output_layer ? y_stride : width_stride;
+    p.activation = output_layer ? Activation::none : Activation::relu;
+    backend.inr_layer(p, {x, &tau, &group.weight[l], &group.bias[l], target});
+    x = target;
+    out = target == &act_a ? &act_b : &act_a;
+  }
+  timer.end(&InbetweenProfile::inr_seconds);
+  InrOutputParams o;
+  o.pieces = pieces;
+  o.rows = rows;
+  o.sequences = group.count;
+  o.joints = joints;
+  o.y_row_stride = y_stride;
+  o.contact_count = contacts;
+  o.blend_tau = static_cast<float>(m.blend_tau);
+  backend.inr_output(o, {&y, &tau, &group.key_rotations, &group.key_translations, &rotations, &translations,
+                         contacts > 0 ? contact_logits : nullptr});
 }
 
 void Motion::record(std::span<const FramePiece> pieces, const Tensor& tau, uint32_t rows, Tensor& rotations,
@@ -451,14 +462,15 @@ MotionFrames Motion::evaluate(std::span<const std::vector<float>> taus, Inbetwee
   frames.rotations.resize(frames.frames() * m.joints * 9);
   frames.translations.resize(frames.frames() * 3);
   frames.contacts.resize(frames.frames() * contacts);
-  evaluate(taus, kDefaultChunkFrames,
-           [&](uint64_t first, uint64_t, std::span<const float> rot, std::span<const float> trans,
-               std::span<const float> cont) {
-             std::copy(rot.begin(), rot.end(), frames.rotations.begin() + static_cast<std::ptrdiff_t>(first * m.joints * 9));
-             std::copy(trans.begin(), trans.end(), frames.translations.begin() + static_cast<std::ptrdiff_t>(first * 3));
-             std::copy(cont.begin(), cont.end(), frames.contacts.begin() + static_cast<std::ptrdiff_t>(first * contacts));
-           },
-           profile);
+  evaluate(
+      taus, kDefaultChunkFrames,
+      [&](uint64_t first, uint64_t, std::span<const float> rot, std::span<const float> trans,
+          std::span<const float> cont) {
+        std::copy(rot.begin(), rot.end(), frames.rotations.begin() + static_cast<std::ptrdiff_t>(first * m.joints * 9));
+        std::copy(trans.begin(), trans.end(), frames.translations.begin() + static_cast<std::ptrdiff_t>(first * 3));
+        std::copy(cont.begin(), cont.end(), frames.contacts.begin() + static_cast<std::ptrdiff_t>(first * contacts));
+      },
+      profile);
   return frames;
 }
 

@@ -16,14 +16,16 @@ glm::vec3 marker(const float* markers, uint32_t stride, uint32_t row, uint32_t i
 // The foot's four markers' mean and lowest height.
 glm::vec3 foot_centre(const RefineMeasureInput& in, const float* markers, uint32_t row, uint32_t foot) {
   glm::vec3 sum(0.0f);
-  for (uint32_t k = 0; k < 4; ++k) sum += marker(markers, in.marker_stride, row, in.rig.foot_marker_first + 2 * k + foot);
+  for (uint32_t k = 0; k < 4; ++k)
+    sum += marker(markers, in.marker_stride, row, in.rig.foot_marker_first + 2 * k + foot);
   return sum * 0.25f;
 }
 
 float lowest_foot(const RefineMeasureInput& in, const float* markers) {
   float y = 1e30f;
   for (uint32_t row = 0; row < in.rows; ++row) {
-    for (uint32_t k = 0; k < 8; ++k) y = std::min(y, marker(markers, in.marker_stride, row, in.rig.foot_marker_first + k).y);
+    for (uint32_t k = 0; k < 8; ++k)
+      y = std::min(y, marker(markers, in.marker_stride, row, in.rig.foot_marker_first + k).y);
   }
   return y;
 }

@@ -30,8 +30,8 @@ float rotation_error(const Matrix3& r) {
       worst = std::max(worst, std::fabs(dot - (i == j ? 1.0f : 0.0f)));
     }
   }
-  const float det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
-                    r[2] * (r[3] * r[7] - r[4] * r[6]);
+  const float det =
+      r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) + r[2] * (r[3] * r[7] - r[4] * r[6]);
   return std::max(worst, std::fabs(det - 1.0f));
 }
 
@@ -93,8 +93,8 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
     if (!std::isfinite(q.start_translation[k])) return field_error(index, "start_translation is not finite");
     if (!std::isfinite(q.object_translation[k])) return field_error(index, "object_translation is not finite");
   }
-  for (const auto& [field, position] : {std::pair{"start_translation", &q.start_translation},
-                                        std::pair{"object_translation", &q.object_translation}}) {
+  for (const auto& [field, position] :
+       {std::pair{"start_translation", &q.start_translation}, std::pair{"object_translation", &q.object_translation}}) {
     for (int k = 0; k < 3; ++k) {
       if (std::fabs((*position)[k]) > kMaxPositionMeters) {
         return field_error(index, std::string(field) + "[" + std::to_string(k) + "] = " + number((*position)[k]) +
@@ -106,7 +106,8 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
     if (!std::isfinite(v)) return field_error(index, "object_rotation is not finite");
   }
   if (const float error = rotation_error(q.object_rotation); error > kRotationTolerance) {
-    return field_error(index, "object_rotation is not a rotation (off by " + number(error) + "; R·Rᵀ must be I, det R 1)");
+    return field_error(index,
+                       "object_rotation is not a rotation (off by " + number(error) + "; R·Rᵀ must be I, det R 1)");
   }
   try {
     checked.tau_approach = q.approach.tau.empty() ? tau_uniform(64) : q.approach.tau;

@@ -32,7 +32,8 @@ std::string outside(const std::string& what, double value, const EnvelopeRange& 
 
 }  // namespace
 
-RequestFigures request_figures(const ObjectShape& object, const Matrix3& rotation, const std::array<float, 3>& translation) {
+RequestFigures request_figures(const ObjectShape& object, const Matrix3& rotation,
+                               const std::array<float, 3>& translation) {
   RequestFigures f;
   f.object_distance = std::hypot(double{translation[0]}, double{translation[2]});
   f.object_azimuth = std::atan2(double{translation[0]}, double{translation[2]}) * kDegreesPerRadian;

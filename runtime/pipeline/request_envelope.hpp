@@ -20,7 +20,8 @@ struct RequestFigures {
 };
 
 // rotation and translation: the object's initial pose in the request's canonical frame.
-RequestFigures request_figures(const ObjectShape& object, const Matrix3& rotation, const std::array<float, 3>& translation);
+RequestFigures request_figures(const ObjectShape& object, const Matrix3& rotation,
+                               const std::array<float, 3>& translation);
 
 // One line per figure outside its range, and one per shape component outside `betas`, e.g.
 // "object_distance 10.00 m is outside the model's envelope [0.40, 4.00] m".

@@ -38,8 +38,8 @@ void check_positive(double value, std::string_view name, std::string_view functi
 // an infinite or huge count is an error, not undefined behaviour.
 uint32_t checked_count(double count, std::string_view function, const std::string& from) {
   if (!(count <= max_tau_frames)) {
-    fail(function, from + " gives " + shortest_text(count) + " frames, over the " + std::to_string(max_tau_frames) +
-                       " limit");
+    fail(function,
+         from + " gives " + shortest_text(count) + " frames, over the " + std::to_string(max_tau_frames) + " limit");
   }
   return static_cast<uint32_t>(count);
 }
@@ -134,13 +134,14 @@ void check_speed_points(std::span<const SpeedPoint> points, std::string_view fun
     if (!std::isfinite(points[i].tau)) fail(function, where + " has tau " + shortest_text(points[i].tau));
     check_positive(points[i].speed, where + " speed", function);
     if (i > 0 && !(points[i].tau > points[i - 1].tau)) {
-      fail(function, where + " has tau " + shortest_text(points[i].tau) + ", not above point " +
-                         std::to_string(i - 1) + "'s " + shortest_text(points[i - 1].tau) +
-                         " (tau must be strictly increasing)");
+      fail(function, where + " has tau " + shortest_text(points[i].tau) + ", not above point " + std::to_string(i - 1) +
+                         "'s " + shortest_text(points[i - 1].tau) + " (tau must be strictly increasing)");
     }
   }
-  if (points.front().tau != 0) fail(function, "the first point's tau is " + shortest_text(points.front().tau) + ", must be 0");
-  if (points.back().tau != 1) fail(function, "the last point's tau is " + shortest_text(points.back().tau) + ", must be 1");
+  if (points.front().tau != 0)
+    fail(function, "the first point's tau is " + shortest_text(points.front().tau) + ", must be 0");
+  if (points.back().tau != 1)
+    fail(function, "the last point's tau is " + shortest_text(points.back().tau) + ", must be 1");
 }
 
 // ---- the text form -----------------------------------------------------------------------
@@ -229,8 +230,8 @@ std::vector<float> parse_curve(std::string_view body) {
     const std::string name = "curve point " + std::to_string(points.size());
     const auto equals = knot.find('=');
     if (equals == std::string_view::npos) bad(name + " " + quoted(trim(knot)) + " is not TAU=SPEED");
-    points.push_back({parse_number(knot.substr(0, equals), name + " tau"),
-                      parse_number(knot.substr(equals + 1), name + " speed")});
+    points.push_back(
+        {parse_number(knot.substr(0, equals), name + " tau"), parse_number(knot.substr(equals + 1), name + " speed")});
   }
   return tau_speed_curve(points, parse_count(count, "frame count"));
 }

@@ -8,21 +8,21 @@
 #include <limits>
 #include <vector>
 
+#include "runtime/backends/cpu/host_buffer_pool.hpp"
+#include "runtime/core/tensor_storage.hpp"
 #include "runtime/math/activation.hpp"
+#include "runtime/math/row_stable_gemm.hpp"
 #include "runtime/ops/body/body_validation.hpp"
 #include "runtime/ops/body/cpu_body_ops.hpp"
 #include "runtime/ops/inr/cpu_inr_ops.hpp"
+#include "runtime/ops/inr/inr_validation.hpp"
+#include "runtime/ops/linear/linear_validation.hpp"
 #include "runtime/ops/object/cpu_object_ops.hpp"
 #include "runtime/ops/object/object_validation.hpp"
 #include "runtime/ops/refine/cpu_refine_ops.hpp"
 #include "runtime/ops/refine/refine_validation.hpp"
 #include "runtime/ops/request/cpu_request_ops.hpp"
 #include "runtime/ops/request/request_validation.hpp"
-#include "runtime/math/row_stable_gemm.hpp"
-#include "runtime/backends/cpu/host_buffer_pool.hpp"
-#include "runtime/ops/inr/inr_validation.hpp"
-#include "runtime/ops/linear/linear_validation.hpp"
-#include "runtime/core/tensor_storage.hpp"
 #include "toho/error.hpp"
 
 namespace toho {
@@ -44,7 +44,6 @@ class CpuTensorStorage final : public TensorStorage {
 // Released buffers kept for reuse, up to this many bytes (see host_buffer_pool.hpp).
 constexpr size_t kMaxCachedHostBytes = 4ull << 30;
 
-
 class CpuBackend final : public Backend {
  public:
   explicit CpuBackend(const CpuBackendOptions& options)
@@ -65,7 +64,8 @@ class CpuBackend final : public Backend {
   }
 
   void read(const Tensor& tensor, std::span<float> data) override {
-    const auto& storage = static_cast<CpuTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "cpu", "read"));
+    const auto& storage =
+        static_cast<CpuTensorStorage&>(checked_host_transfer(tensor, this, data.size(), "cpu", "read"));
     std::copy_n(storage.data(), data.size(), data.begin());
   }
 
@@ -86,8 +86,8 @@ class CpuBackend final : public Backend {
     // Rows [begin, end) of X[b] W[b]^T into y's item b (or scratch), as row_stable_gemm_nt does
     // it: a row's bits do not depend on the batch it came in. Returns where the product is and
     // its row stride.
-    auto product_of_rows = [&](uint32_t b, uint32_t begin, uint32_t end,
-                               std::vector<float>& scratch, RowStableScratch& gemm) -> std::pair<float*, uint64_t> {
+    auto product_of_rows = [&](uint32_t b, uint32_t begin, uint32_t end, std::vector<float>& scratch,
+                               RowStableScratch& gemm) -> std::pair<float*, uint64_t> {
       const uint32_t rows = end - begin;
       float* product = y + b * l.y_item_stride + uint64_t{begin} * l.y_row_stride;
       uint64_t stride = l.y_row_stride;
@@ -97,8 +97,8 @@ class CpuBackend final : public Backend {
         stride = p.out_features;
       }
       row_stable_gemm_nt(x + b * l.x_item_stride + uint64_t{begin} * l.x_row_stride, l.x_row_stride, rows,
-                         p.in_features, w + b * l.w_item_stride, l.w_row_stride, p.out_features, product, stride,
-                         false, gemm);
+                         p.in_features, w + b * l.w_item_stride, l.w_row_stride, p.out_features, product, stride, false,
+                         gemm);
       return {product, stride};
     };
 
@@ -114,7 +114,8 @@ class CpuBackend final : public Backend {
         for (int c = 0; c < blocks; ++c) {
           const auto block_rows = [&](int k) {
             return std::min<uint32_t>(p.rows, static_cast<uint32_t>(uint64_t{quanta} * static_cast<uint64_t>(k) /
-                                                                    static_cast<uint64_t>(blocks)) * kRowQuantum);
+                                                                    static_cast<uint64_t>(blocks)) *
+                                                  kRowQuantum);
           };
           const uint32_t begin = block_rows(c), end = block_rows(c + 1);
           if (begin == end) continue;
@@ -146,15 +147,15 @@ class CpuBackend final : public Backend {
 
   void inr_layer(const InrLayerParams& p, const InrLayerOperands& o) override {
     validate_inr_layer(p, o, this, "cpu");
-    cpu_inr_layer(p, p.x_features > 0 ? data_of(*o.x) : nullptr, data_of(*o.tau), data_of(*o.weight),
-                  data_of(*o.bias), data_of(*o.y), threads_);
+    cpu_inr_layer(p, p.x_features > 0 ? data_of(*o.x) : nullptr, data_of(*o.tau), data_of(*o.weight), data_of(*o.bias),
+                  data_of(*o.y), threads_);
   }
 
   void inr_output(const InrOutputParams& p, const InrOutputOperands& o) override {
     validate_inr_output(p, o, this, "cpu");
     cpu_inr_output(p, data_of(*o.y), data_of(*o.tau), data_of(*o.key_rotations), data_of(*o.key_translations),
-                   data_of(*o.rotations), data_of(*o.translations), p.contact_count > 0 ? data_of(*o.contacts) : nullptr,
-                   threads_);
+                   data_of(*o.rotations), data_of(*o.translations),
+                   p.contact_count > 0 ? data_of(*o.contacts) : nullptr, threads_);
   }
 
   void rot6d_to_matrix(const Rot6dParams& p, const Rot6dOperands& o) override {
@@ -202,19 +203,19 @@ class CpuBackend final : public Backend {
 
   void refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o) override {
     validate_refine_pose(p, o, this, "cpu");
-    const RefinePoseArrays arrays{data_of(*o.joints),        data_of(*o.transforms),   data_of(*o.markers),
-                                  data_of(*o.contacts),      data_of(*o.time),         data_of(*o.touch_objects),
-                                  data_of(*o.sampler_out),
-                                  p.object_points > 0 ? data_of(*o.object_points) : nullptr,
-                                  data_of(*o.rotations),     data_of(*o.translations), data_of(*o.plan),
-                                  data_of(*o.summary)};
+    const RefinePoseArrays arrays{data_of(*o.joints),      data_of(*o.transforms),
+                                  data_of(*o.markers),     data_of(*o.contacts),
+                                  data_of(*o.time),        data_of(*o.touch_objects),
+                                  data_of(*o.sampler_out), p.object_points > 0 ? data_of(*o.object_points) : nullptr,
+                                  data_of(*o.rotations),   data_of(*o.translations),
+                                  data_of(*o.plan),        data_of(*o.summary)};
     cpu_refine_pose(p, arrays, threads_);
   }
 
   void attach_object(const AttachObjectParams& p, const AttachObjectOperands& o) override {
     validate_attach_object(p, o, this, "cpu");
-    cpu_attach_object(p, data_of(*o.joints), data_of(*o.transforms), data_of(*o.touch_objects),
-                      data_of(*o.rotations), data_of(*o.translations), threads_);
+    cpu_attach_object(p, data_of(*o.joints), data_of(*o.transforms), data_of(*o.touch_objects), data_of(*o.rotations),
+                      data_of(*o.translations), threads_);
   }
 
   void segment_to_canonical(const SegmentToCanonicalParams& p, const SegmentToCanonicalOperands& o) override {

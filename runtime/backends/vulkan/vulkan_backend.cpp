@@ -10,13 +10,13 @@
 #include "runtime/ops/body/body_validation.hpp"
 #include "runtime/ops/inr/inr_plan.hpp"
 #include "runtime/ops/inr/inr_validation.hpp"
+#include "runtime/ops/linear/linear_validation.hpp"
 #include "runtime/ops/object/object_plan.hpp"
 #include "runtime/ops/object/object_validation.hpp"
 #include "runtime/ops/refine/refine_plan.hpp"
 #include "runtime/ops/refine/refine_validation.hpp"
 #include "runtime/ops/request/request_plan.hpp"
 #include "runtime/ops/request/request_validation.hpp"
-#include "runtime/ops/linear/linear_validation.hpp"
 #include "toho/error.hpp"
 #include "toho_kernels/shaders.hpp"
 
@@ -137,8 +137,7 @@ void VulkanBackend::linear(const LinearParams& params, const LinearOperands& ops
   const LinearLayout layout = resolve_linear_layout(params);
   validate_linear_operands(params, layout, ops, this, "vulkan");
   const LinearPlan linear_plan = plan(params);
-  const auto& pipeline =
-      device_.pipelines().get(*linear_plan.shader, linear_plan.interface, linear_plan.constants);
+  const auto& pipeline = device_.pipelines().get(*linear_plan.shader, linear_plan.interface, linear_plan.constants);
   // Absent bias and residual bind x: a valid, read-only buffer the kernel never touches there.
   OpBuffers buffers("linear");
   buffers.read(ops.x)
@@ -207,8 +206,8 @@ void VulkanBackend::inr_layer(const InrLayerParams& p, const InrLayerOperands& o
                                    .w_row_stride = p.w_row_stride,
                                    .y_row_stride = p.y_row_stride,
                                    .piece_base = 0};
-  const uint32_t groups_x = ceil_div(largest, tiling.tile_m) *
-                            ceil_div(p.out_features, uint64_t{tiling.workgroup} * tiling.tile_n);
+  const uint32_t groups_x =
+      ceil_div(largest, tiling.tile_m) * ceil_div(p.out_features, uint64_t{tiling.workgroup} * tiling.tile_n);
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());
   dispatch_items(buffers, pipeline, push, &InrLayerPushConstants::piece_base, piece_count, 1, {groups_x, 0, 1});
 }
@@ -378,8 +377,7 @@ void VulkanBackend::segment_to_canonical(const SegmentToCanonicalParams& p, cons
 void VulkanBackend::refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o) {
   validate_refine_pose(p, o, this, "vulkan");
   static_assert(sizeof(RefinePiece) == 6 * sizeof(uint32_t));
-  const Tensor pieces =
-      upload_words({reinterpret_cast<const uint32_t*>(p.pieces.data()), 6 * p.pieces.size()});
+  const Tensor pieces = upload_words({reinterpret_cast<const uint32_t*>(p.pieces.data()), 6 * p.pieces.size()});
   // A request without object points still binds a buffer there: the touch objects' (the kernel reads none).
   OpBuffers buffers("refine_pose");
   buffers.read(o.joints)

@@ -50,8 +50,8 @@ uint32_t validate_skin(const SkinParams& p, const SkinOperands& o, const void* b
     fail(op, "rows, sequences, vertices and influences must be > 0");
   }
   if (p.influences > kBodyJoints) {
-    fail(op, "influences " + std::to_string(p.influences) + " is more than the " + std::to_string(kBodyJoints) +
-                 " joints");
+    fail(op,
+         "influences " + std::to_string(p.influences) + " is more than the " + std::to_string(kBodyJoints) + " joints");
   }
   const uint32_t largest = check_pieces(op, p.pieces, p.rows, p.sequences);
   const uint64_t posed = uint64_t{p.rows} * p.vertices * 3;

@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "runtime/math/activation.hpp"
-#include "runtime/math/row_stable_gemm.hpp"
 #include "runtime/math/motion_math.hpp"
+#include "runtime/math/row_stable_gemm.hpp"
 
 namespace toho::runtime {
 namespace {

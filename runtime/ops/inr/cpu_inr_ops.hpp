@@ -10,7 +10,6 @@ void cpu_fmm_synthesize(const FmmParams& p, const float* connector, const float*
 void cpu_inr_layer(const InrLayerParams& p, const float* x, const float* tau, const float* weight, const float* bias,
                    float* y, int threads);
 void cpu_inr_output(const InrOutputParams& p, const float* y, const float* tau, const float* key_rotations,
-                    const float* key_translations, float* rotations, float* translations, float* contacts,
-                    int threads);
+                    const float* key_translations, float* rotations, float* translations, float* contacts, int threads);
 
 }  // namespace toho::runtime

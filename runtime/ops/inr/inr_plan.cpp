@@ -5,7 +5,8 @@
 namespace toho::runtime {
 
 InrLayerTiling inr_layer_tiling(const DeviceCaps& caps) {
-  if (caps.is_cpu()) return {32, 32, std::min(caps.subgroup_size ? caps.subgroup_size : 8u, caps.max_workgroup_invocations)};
+  if (caps.is_cpu())
+    return {32, 32, std::min(caps.subgroup_size ? caps.subgroup_size : 8u, caps.max_workgroup_invocations)};
   return {4, 4, 64};
 }
 

@@ -10,9 +10,12 @@ namespace toho {
 
 std::string to_string(LinearVariant variant) {
   switch (variant) {
-    case LinearVariant::automatic: return "automatic";
-    case LinearVariant::register_tile: return "register_tile";
-    case LinearVariant::shared_tile: return "shared_tile";
+    case LinearVariant::automatic:
+      return "automatic";
+    case LinearVariant::register_tile:
+      return "register_tile";
+    case LinearVariant::shared_tile:
+      return "shared_tile";
   }
   return "unknown";
 }
@@ -71,8 +74,8 @@ LinearPlan plan_linear(const DeviceCaps& caps, LinearVariant requested, const Li
     const uint32_t workgroup =
         std::min(tiling.register_workgroup ? tiling.register_workgroup : subgroup, caps.max_workgroup_invocations);
     // vec4 loads along K need every row and item start of X and W on a 16-byte boundary.
-    plan.vec4_k = l.x_row_stride % 4 == 0 && l.w_row_stride % 4 == 0 && l.x_item_stride % 4 == 0 &&
-                  l.w_item_stride % 4 == 0;
+    plan.vec4_k =
+        l.x_row_stride % 4 == 0 && l.w_row_stride % 4 == 0 && l.x_item_stride % 4 == 0 && l.w_item_stride % 4 == 0;
     plan.shader = &kernels::linear_register_tile;
     plan.constants.push_back({4, plan.vec4_k ? 1u : 0u});
     plan.constants.push_back({0, workgroup});
@@ -96,8 +99,8 @@ LinearPlan plan_linear(const DeviceCaps& caps, LinearVariant requested, const Li
     plan.groups_x = ceil_div(p.rows, block_m) * ceil_div(p.out_features, block_n);
   }
   if (plan.groups_x > caps.max_workgroup_count[0]) {
-    throw Error("linear: " + std::to_string(p.rows) + " rows x " + std::to_string(p.out_features) +
-                " outputs need " + std::to_string(plan.groups_x) + " workgroups, over the device limit of " +
+    throw Error("linear: " + std::to_string(p.rows) + " rows x " + std::to_string(p.out_features) + " outputs need " +
+                std::to_string(plan.groups_x) + " workgroups, over the device limit of " +
                 std::to_string(caps.max_workgroup_count[0]) + "; split the rows into several calls");
   }
   return plan;

@@ -32,7 +32,9 @@ struct LinearTiling {
 struct LinearPlan {
   LinearVariant variant = LinearVariant::register_tile;
   const kernels::ShaderCode* shader = nullptr;
-  engine::KernelInterface interface{5, sizeof(LinearPushConstants)};  // the backend checks its operand list against it
+  engine::KernelInterface interface {
+    5, sizeof(LinearPushConstants)
+  };  // the backend checks its operand list against it
   std::vector<engine::SpecConstant> constants;
   LinearPushConstants push{};
   uint32_t groups_x = 0;

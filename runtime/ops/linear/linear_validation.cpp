@@ -12,21 +12,30 @@ namespace toho {
 
 std::string to_string(Activation activation) {
   switch (activation) {
-    case Activation::none: return "none";
-    case Activation::relu: return "relu";
-    case Activation::leaky_relu: return "leaky_relu";
-    case Activation::sigmoid: return "sigmoid";
-    case Activation::tanh: return "tanh";
-    case Activation::softplus: return "softplus";
+    case Activation::none:
+      return "none";
+    case Activation::relu:
+      return "relu";
+    case Activation::leaky_relu:
+      return "leaky_relu";
+    case Activation::sigmoid:
+      return "sigmoid";
+    case Activation::tanh:
+      return "tanh";
+    case Activation::softplus:
+      return "softplus";
   }
   return "activation(" + std::to_string(static_cast<uint32_t>(activation)) + ")";
 }
 
 std::string to_string(ResidualMode mode) {
   switch (mode) {
-    case ResidualMode::none: return "none";
-    case ResidualMode::after_activation: return "after_activation";
-    case ResidualMode::before_activation: return "before_activation";
+    case ResidualMode::none:
+      return "none";
+    case ResidualMode::after_activation:
+      return "after_activation";
+    case ResidualMode::before_activation:
+      return "before_activation";
   }
   return "residual(" + std::to_string(static_cast<uint32_t>(mode)) + ")";
 }
@@ -74,14 +83,16 @@ LinearLayout resolve_linear_layout(const LinearParams& p) {
   };
   l.x_elements = extent(p.batch, l.x_item_stride, p.rows, l.x_row_stride, p.in_features);
   l.y_elements = extent(p.batch, l.y_item_stride, p.rows, l.y_row_stride, p.out_features);
-  l.w_elements = extent(p.per_item_weights ? p.batch : 1, l.w_item_stride, p.out_features, l.w_row_stride, p.in_features);
+  l.w_elements =
+      extent(p.per_item_weights ? p.batch : 1, l.w_item_stride, p.out_features, l.w_row_stride, p.in_features);
   l.bias_elements = p.has_bias ? (p.per_item_bias ? uint64_t{p.batch} * p.out_features : p.out_features) : 0;
   // Kernels index with 32-bit integers.
   constexpr uint64_t limit = std::numeric_limits<uint32_t>::max();
   const std::pair<uint64_t, const char*> sizes[] = {
       {l.x_elements, "x"}, {l.w_elements, "weight"}, {l.y_elements, "y"}, {l.bias_elements, "bias"}};
   for (const auto& [elements, name] : sizes) {
-    if (elements > limit) fail(std::string(name) + " needs " + std::to_string(elements) + " elements, over the 2^32-1 limit");
+    if (elements > limit)
+      fail(std::string(name) + " needs " + std::to_string(elements) + " elements, over the 2^32-1 limit");
   }
   return l;
 }

@@ -51,8 +51,8 @@ void cpu_bps_encode(const BpsParams& p, const float* points, const float* rotati
   }
 }
 
-void cpu_object_motion(const ObjectMotionParams& p, const float* markers, const float* touch_objects,
-                       float* rotations, float* translations, int threads) {
+void cpu_object_motion(const ObjectMotionParams& p, const float* markers, const float* touch_objects, float* rotations,
+                       float* translations, int threads) {
   struct Row {
     uint32_t sequence, touch, row;
   };

@@ -7,7 +7,7 @@ namespace toho::runtime {
 
 void cpu_bps_encode(const BpsParams& p, const float* points, const float* rotations, const float* basis, float* out,
                     int threads);
-void cpu_object_motion(const ObjectMotionParams& p, const float* markers, const float* touch_objects,
-                       float* rotations, float* translations, int threads);
+void cpu_object_motion(const ObjectMotionParams& p, const float* markers, const float* touch_objects, float* rotations,
+                       float* translations, int threads);
 
 }  // namespace toho::runtime

@@ -19,10 +19,12 @@ void check_object_pose_operands(std::string_view op, const Tensor* touch_objects
 
 void validate_bps(const BpsParams& p, const BpsOperands& o, const void* backend, std::string_view name) {
   constexpr std::string_view op = "bps_encode";
-  if (p.requests == 0 || p.points == 0 || p.basis_points == 0) fail(op, "requests, points and basis_points must be > 0");
+  if (p.requests == 0 || p.points == 0 || p.basis_points == 0)
+    fail(op, "requests, points and basis_points must be > 0");
   if (uint64_t{p.out_column} + p.basis_points > p.out_row_stride) {
-    fail(op, "columns " + std::to_string(p.out_column) + ".." + std::to_string(uint64_t{p.out_column} + p.basis_points) +
-                 " run past out_row_stride " + std::to_string(p.out_row_stride));
+    fail(op, "columns " + std::to_string(p.out_column) + ".." +
+                 std::to_string(uint64_t{p.out_column} + p.basis_points) + " run past out_row_stride " +
+                 std::to_string(p.out_row_stride));
   }
   check_32bit(op, uint64_t{p.requests} * p.points * 3, "points");
   check_32bit(op, uint64_t{p.requests} * p.out_row_stride, "out");

@@ -140,7 +140,10 @@ glm::vec4 plan_at(const RequestView& v, uint32_t grid, uint32_t grid_total, floa
   uint32_t lo = 0, hi = grid_total - 1;
   while (hi - lo > 1) {
     const uint32_t mid = (lo + hi) / 2;
-    if (v.a.time[grid + mid] <= t) lo = mid; else hi = mid;
+    if (v.a.time[grid + mid] <= t)
+      lo = mid;
+    else
+      hi = mid;
   }
   const float t0 = v.a.time[grid + lo], t1 = v.a.time[grid + hi];
   const float f = t1 > t0 ? std::clamp((t - t0) / (t1 - t0), 0.0f, 1.0f) : 0.0f;
@@ -202,8 +205,14 @@ void refine_request(const RequestView& v, const RefinePiece& piece) {
     residual_metres = glm::length(t_target - t_final);
   }
   float* summary = v.a.summary + uint64_t{piece.sequence} * kRefineSummary;
-  const float figures[kRefineSummary] = {gap.x, gap.y, gap.z, glm::length(gap), residual_degrees, residual_metres,
-                                         static_cast<float>(intervals[0]), static_cast<float>(intervals[1])};
+  const float figures[kRefineSummary] = {gap.x,
+                                         gap.y,
+                                         gap.z,
+                                         glm::length(gap),
+                                         residual_degrees,
+                                         residual_metres,
+                                         static_cast<float>(intervals[0]),
+                                         static_cast<float>(intervals[1])};
   std::copy(figures, figures + kRefineSummary, summary);
   if (!feet && !hand) return;
 

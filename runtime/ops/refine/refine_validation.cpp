@@ -4,8 +4,8 @@
 #include <iterator>
 #include <string>
 
-#include "runtime/ops/object/object_validation.hpp"
 #include "runtime/core/tensor_storage.hpp"
+#include "runtime/ops/object/object_validation.hpp"
 #include "runtime/ops/op_checks.hpp"
 #include "toho/body.hpp"
 #include "toho/error.hpp"
@@ -41,11 +41,16 @@ void validate_refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o
   }
   if (rig.palm_marker > 255 || rig.foot_marker_first > 255) fail(op, "marker ids above 255");
   const RefineSettings& s = p.settings;
-  for (const auto& [value, what] : {std::pair{s.contact_on, "contact_on"}, {s.contact_off, "contact_off"},
-                                    {s.plant_height_on, "plant_height_on"}, {s.plant_height_off, "plant_height_off"},
-                                    {s.plant_speed_on, "plant_speed_on"}, {s.plant_speed_off, "plant_speed_off"},
-                                    {s.blend_seconds, "blend_seconds"}, {s.reach_seconds, "reach_seconds"},
-                                    {s.max_reach, "max_reach"}, {s.max_lean, "max_lean"}}) {
+  for (const auto& [value, what] : {std::pair{s.contact_on, "contact_on"},
+                                    {s.contact_off, "contact_off"},
+                                    {s.plant_height_on, "plant_height_on"},
+                                    {s.plant_height_off, "plant_height_off"},
+                                    {s.plant_speed_on, "plant_speed_on"},
+                                    {s.plant_speed_off, "plant_speed_off"},
+                                    {s.blend_seconds, "blend_seconds"},
+                                    {s.reach_seconds, "reach_seconds"},
+                                    {s.max_reach, "max_reach"},
+                                    {s.max_lean, "max_lean"}}) {
     if (!std::isfinite(value) || value < 0.0f) fail(op, std::string("settings.") + what + " must be finite and >= 0");
   }
   if (s.contact_off > s.contact_on) fail(op, "settings.contact_off must not exceed contact_on");
@@ -90,8 +95,8 @@ void validate_refine_pose(const RefinePoseParams& p, const RefinePoseOperands& o
   check_operand(op, o.plan, "plan", uint64_t{p.rows} * kRefinePlan, backend, name);
   check_operand(op, o.summary, "summary", uint64_t{p.sequences} * kRefineSummary, backend, name);
   const Tensor* outputs[] = {o.rotations, o.translations, o.plan, o.summary};
-  const Tensor* inputs[] = {o.joints, o.transforms, o.markers, o.contacts, o.time, o.touch_objects, o.sampler_out,
-                            p.object_points > 0 ? o.object_points : nullptr};
+  const Tensor* inputs[] = {o.joints, o.transforms,    o.markers,     o.contacts,
+                            o.time,   o.touch_objects, o.sampler_out, p.object_points > 0 ? o.object_points : nullptr};
   for (size_t i = 0; i < std::size(outputs); ++i) {
     for (const Tensor* in : inputs) {
       if (in != nullptr && in->storage() == outputs[i]->storage()) fail(op, "an output aliases an input");

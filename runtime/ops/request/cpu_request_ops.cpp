@@ -15,7 +15,8 @@ void cpu_object_placement(const ObjectPlacementParams& p, const float* sampler_o
     const uint64_t task = uint64_t{p.requests} + r;
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) {
-        bps_rotations[task * 9 + 3 * i + j] = off[3 * i] * init[j] + off[3 * i + 1] * init[3 + j] + off[3 * i + 2] * init[6 + j];
+        bps_rotations[task * 9 + 3 * i + j] =
+            off[3 * i] * init[j] + off[3 * i + 1] * init[3 + j] + off[3 * i + 2] * init[6 + j];
       }
       goal_input[task * p.goal_row_stride + p.goal_t_column + i] = init[9 + i] + so[i];
     }

@@ -21,12 +21,13 @@ void validate_object_placement(const ObjectPlacementParams& p, const ObjectPlace
   check_operand(op, o.bps_rotations, "bps_rotations", 2ull * p.requests * 9, backend, name);
 }
 
-void validate_segment_keyframes(const SegmentKeyframesParams& p, const SegmentKeyframesOperands& o,
-                                const void* backend, std::string_view name) {
+void validate_segment_keyframes(const SegmentKeyframesParams& p, const SegmentKeyframesOperands& o, const void* backend,
+                                std::string_view name) {
   constexpr std::string_view op = "segment_keyframes";
   if (p.requests == 0 || p.joints == 0) fail(op, "requests and joints must be > 0");
   const uint64_t pose = 6ull * p.joints;
-  if (p.goal_row_stride < pose + 3) fail(op, "goal_row_stride " + std::to_string(p.goal_row_stride) + " < 6 joints + 3");
+  if (p.goal_row_stride < pose + 3)
+    fail(op, "goal_row_stride " + std::to_string(p.goal_row_stride) + " < 6 joints + 3");
   const uint64_t segments = 2ull * p.requests;
   check_32bit(op, segments * 2 * p.joints * 9, "key_rotations");
   check_operand(op, o.goal_out, "goal_out", segments * p.goal_row_stride, backend, name);
