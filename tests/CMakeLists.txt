@@ -107,6 +107,9 @@ endif()
 add_test(NAME hostile.cli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/hostile/cli/hostile_cli.py $<TARGET_FILE:toho_cli>
   --json ${CMAKE_CURRENT_BINARY_DIR}/hostile_cli.json)
 
+# C++ sources as .clang-format lays them out (scripts/format.sh fixes them).
+add_test(NAME format.check COMMAND ${PROJECT_SOURCE_DIR}/tests/format/format_check.sh ${PROJECT_SOURCE_DIR})
+
 # A program outside the tree builds on the library: installed (find_package) and add_subdirectory.
 add_test(NAME architecture.consumer
   COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer/consumer_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
