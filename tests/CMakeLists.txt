@@ -2,13 +2,19 @@ include(GoogleTest)
 find_package(GTest REQUIRED)
 
 # Every test binary links the library and may use its internal headers (engine/, runtime/).
+# toho_test(NAME [FILTER gtest-filter] SOURCES...): FILTER leaves tests out of ctest's list.
 function(toho_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "FILTER" "" ${ARGN})
+  set(filter "${ARG_FILTER}")
+  if(NOT filter)
+    set(filter "*")
+  endif()
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE toho GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${TOHO_WARNINGS})
   # Each test runs in its own process; the validation layer is on in every Vulkan test.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "TOHO_VALIDATION=1")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${filter}" PROPERTIES ENVIRONMENT "TOHO_VALIDATION=1")
 endfunction()
 
 toho_test(engine_test range_allocator_test.cpp hazard_tracker_test.cpp device_selection_test.cpp vk_result_test.cpp
@@ -38,7 +44,9 @@ target_compile_definitions(generator_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOU
 target_compile_definitions(object_ops_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Motion exports (docs/EXPORTS.md). export.gltf_validator installs the Khronos glTF-Validator
 # (npm, into tools/gltf-validator/) and requires it; it skips (77) only when node cannot be installed.
-toho_test(export_test export_test.cpp)
+# The Khronos validator case runs as export.gltf_validator, after that test installs the
+# validator; listed on its own it ran first and skipped on every fresh machine.
+toho_test(export_test FILTER "-ExportTest.KhronosValidator*" export_test.cpp)
 target_compile_definitions(export_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(export_test PRIVATE nlohmann_json::nlohmann_json)
 add_test(NAME export.gltf_validator
@@ -76,6 +84,7 @@ if(TOHO_CLANGXX)
     ${PROJECT_SOURCE_DIR}/weights_format/mapped_file.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/safetensors_reader.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/safetensors_writer.cpp
+    ${PROJECT_SOURCE_DIR}/weights_format/file_sync.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/manifest.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/bounded_json.cpp
     ${PROJECT_SOURCE_DIR}/weights_format/schema.cpp

@@ -10,6 +10,7 @@ toho_layer(toho_weights DEPENDS nlohmann_json::nlohmann_json PkgConfig::LIBZIP S
   init_weights.cpp
   model_fingerprint.cpp
   bounded_json.cpp
+  file_sync.cpp
   default_model.cpp
   npy.cpp
   npz_reader.cpp

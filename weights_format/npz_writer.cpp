@@ -8,6 +8,7 @@
 
 #include "toho/error.hpp"
 #include "toho/npz.hpp"
+#include "weights_format/file_sync.hpp"
 
 namespace toho {
 namespace {
@@ -190,12 +191,19 @@ void NpzWriter::commit() {
   }
   if (zip_close(zip) != 0) abandon("closing the archive");
   std::error_code error;
+  try {
+    weights::sync_file(temporary);
+  } catch (const Error&) {
+    std::filesystem::remove(temporary, error);
+    throw;
+  }
   std::filesystem::rename(temporary, path_, error);
   if (error) {
     std::error_code ignored;
     std::filesystem::remove(temporary, ignored);
     throw Error("cannot rename " + temp + " to " + file + ": " + error.message());
   }
+  weights::sync_parent_folder(path_);
   committed_ = true;
   members_.clear();  // the arrays are on disk now; free them
 }

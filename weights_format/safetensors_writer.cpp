@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "toho/error.hpp"
+#include "weights_format/file_sync.hpp"
 #include "weights_format/safetensors.hpp"
 
 namespace toho::weights {
@@ -54,7 +55,8 @@ void write_file_atomically(const std::string& path, std::span<const std::byte> c
   const std::string temporary = path + ".tmp." + std::to_string(::getpid());
   std::FILE* file = std::fopen(temporary.c_str(), "wb");
   if (file == nullptr) throw Error("cannot create " + temporary + ": " + std::strerror(errno));
-  const bool written = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
+  const bool written = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size() &&
+                       std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
   const bool closed = std::fclose(file) == 0;
   if (!written || !closed) {
     std::remove(temporary.c_str());
@@ -66,6 +68,7 @@ void write_file_atomically(const std::string& path, std::span<const std::byte> c
     std::remove(temporary.c_str());
     throw Error("cannot rename " + temporary + " to " + path + ": " + error.message());
   }
+  sync_parent_folder(path);
 }
 
 }  // namespace toho::weights
