@@ -26,6 +26,7 @@
 #include <tuple>
 #include <vector>
 
+#include "runtime/math/motion_math.hpp"
 #include "runtime/ops/linear/linear_check.hpp"
 #include "tests/backend_fixture.hpp"
 #include "tests/refine_scene.hpp"
@@ -131,14 +132,6 @@ std::vector<float> padded_rows(Rng& rng, uint64_t rows, uint64_t used, uint64_t 
     for (uint64_t c = 0; c < used; ++c) values[r * stride + c] = u(rng);
   }
   return values;
-}
-
-Matrix3 multiply(const Matrix3& a, const Matrix3& b) {
-  Matrix3 c{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) c[3 * i + j] += a[3 * i + k] * b[3 * k + j];
-  return c;
 }
 
 // A rotation by up to `max_angle` radians about a random axis.
@@ -403,7 +396,7 @@ OpOutputs run_inr_output(Backend& backend, const InrOutputCase& c) {
       Matrix3& r = start[uint64_t{s} * c.joints + j];
       r = random_rotation(rng, 3.0f);
       append(keys, r);
-      append(end, multiply(r, random_rotation(rng, 0.5f)));
+      append(end, runtime::multiply(r, random_rotation(rng, 0.5f)));
     }
     append(keys, end);
   }
@@ -412,7 +405,8 @@ OpOutputs run_inr_output(Backend& backend, const InrOutputCase& c) {
   for (const FramePiece& p : c.pieces) std::fill_n(sequence_of.begin() + p.first_row, p.rows, p.sequence);
   for (uint32_t row = 0; row < c.rows; ++row) {
     for (uint32_t j = 0; j < c.joints; ++j) {
-      const Matrix3 near = multiply(start[uint64_t{sequence_of[row]} * c.joints + j], random_rotation(rng, 0.5f));
+      const Matrix3 near =
+          runtime::multiply(start[uint64_t{sequence_of[row]} * c.joints + j], random_rotation(rng, 0.5f));
       const auto six = network_6d(rng, near);
       std::copy(six.begin(), six.end(), y.begin() + uint64_t{row} * c.y_stride + 6 * j);
     }

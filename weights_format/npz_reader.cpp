@@ -161,6 +161,17 @@ NpyHeader read_header(MemberStream& stream, const Member& member, const std::str
   return parse_npy_header(bytes, data_offset, where);
 }
 
+// The data bytes the header gives, which must be what the member holds after it.
+uint64_t checked_data_bytes(const NpyHeader& header, const Member& member, size_t offset, const std::string& where) {
+  const uint64_t needed = header.data_bytes();
+  const uint64_t present = member.size - offset;
+  if (needed != present) {
+    fail(where, "header says shape " + npy_shape_string(header.shape) + " of " + header.descr + " = " +
+                    std::to_string(needed) + " bytes but " + std::to_string(present) + " bytes follow");
+  }
+  return needed;
+}
+
 }  // namespace
 
 NpzReader::NpzReader(std::unique_ptr<Archive> archive) : archive_(std::move(archive)) {}
@@ -254,12 +265,7 @@ NpyArray NpzReader::read(std::string_view name, uint64_t max_bytes) {
   NpyArray array;
   array.header = read_header(stream, member, where, &offset);
   if (array.header.type == NpyType::object) return array;  // a pickle: skipped, not inflated
-  const uint64_t needed = array.header.data_bytes();
-  const uint64_t present = member.size - offset;
-  if (needed != present) {
-    fail(where, "header says shape " + npy_shape_string(array.header.shape) + " of " + array.header.descr + " = " +
-                    std::to_string(needed) + " bytes but " + std::to_string(present) + " bytes follow");
-  }
+  const uint64_t needed = checked_data_bytes(array.header, member, offset, where);
   if (needed > max_bytes) {
     fail(where, "holds " + std::to_string(needed) + " bytes of data (shape " + npy_shape_string(array.header.shape) +
                     "), over the " + std::to_string(max_bytes) + "-byte limit for this array");
@@ -283,11 +289,7 @@ NpyArray NpzReader::read_leading(std::string_view name, uint64_t rows) {
     fail(where, "has shape " + npy_shape_string(array.header.shape) + ", fewer than the " + std::to_string(rows) +
                     " rows wanted");
   }
-  const uint64_t all = array.header.data_bytes();
-  if (all != member.size - offset) {
-    fail(where, "header says shape " + npy_shape_string(array.header.shape) + " of " + array.header.descr + " = " +
-                    std::to_string(all) + " bytes but " + std::to_string(member.size - offset) + " bytes follow");
-  }
+  const uint64_t all = checked_data_bytes(array.header, member, offset, where);
   const uint64_t row_bytes = array.header.shape[0] == 0 ? 0 : all / array.header.shape[0];
   array.header.shape[0] = rows;
   array.data.resize(static_cast<size_t>(rows * row_bytes));

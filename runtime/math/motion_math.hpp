@@ -10,6 +10,15 @@ namespace toho::runtime {
 
 using Quaternion = std::array<float, 4>;  // x, y, z, w
 
+// A · B, row-major, each entry summed over k = 0, 1, 2 in that order.
+inline Matrix3 multiply(const Matrix3& a, const Matrix3& b) {
+  Matrix3 c{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) c[3 * i + j] += a[3 * i + k] * b[3 * k + j];
+  return c;
+}
+
 // Feature `feature` of γ(τ), with the phase reduced exactly to [-π, π] first.
 inline float time_feature(uint32_t feature, float tau) {
   if (feature == 0) return tau;

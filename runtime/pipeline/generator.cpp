@@ -44,15 +44,6 @@ struct Prepared {
   std::vector<std::string> warnings;           // the request runs; these go into its GeneratedMotion
 };
 
-// A · B, row-major; runtime/math has no 3x3 product of its own.
-Matrix3 multiply(const Matrix3& a, const Matrix3& b) {
-  Matrix3 c{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) c[3 * i + j] += a[3 * i + k] * b[3 * k + j];
-  return c;
-}
-
 Tensor upload(Backend& backend, std::span<const float> values) {
   Tensor t = backend.create_tensor(values.size());
   backend.write(t, values);
@@ -625,7 +616,7 @@ void Generator::Impl::collect_chunk(const Pending& pending, std::span<const Gene
       g.keyframes.goal_output.insert(g.keyframes.goal_output.end(), row, row + goal.output_size());
     }
     const Matrix3 off = runtime::rotation_from_6d(s + 3);
-    const Matrix3 target_rotation = multiply(off, p.object_rotation);  // stage 1's, canonical
+    const Matrix3 target_rotation = runtime::multiply(off, p.object_rotation);  // stage 1's, canonical
     if (refined) {
       const uint64_t first = request_pieces[r].first_row, last = first + request_pieces[r].rows - 1;
       float initial[12], final_pose[12], target[12];
