@@ -1,11 +1,16 @@
 // `toho init-weights` and `toho info`: make a seeded random model file; describe a model file.
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
 #include "cli/option_reader.hpp"
+#include "toho/backend.hpp"
+#include "toho/body.hpp"
 #include "toho/default_model.hpp"
+#include "toho/error.hpp"
+#include "toho/generator.hpp"
 #include "toho/model.hpp"
 #include "weights_format/model_layout.hpp"
 
@@ -110,6 +115,14 @@ int info_command(const std::vector<std::string>& args) {
   const Model model = embedded ? load_default_model() : load_model(path);
   // What the output names: the file, or the embedded one.
   const std::string shown = embedded ? "the embedded default model (" + std::string(default_model_name()) + ")" : path;
+  // The checks `toho generate` makes of a model, all of them: a Generator is built on the cpu
+  // backend (the networks uploaded, every head and size checked) and dropped.
+  try {
+    const std::unique_ptr<Backend> cpu = make_cpu_backend();
+    const Generator generator(*cpu, model, procedural_body());
+  } catch (const Error& e) {
+    throw Error(shown + ": toho generate cannot run this model: " + e.what());
+  }
   std::map<std::string, uint64_t> dtype_counts;
   for (const auto& [name, tensor] : model.tensors) ++dtype_counts[storage_name(tensor.stored_as)];
   const auto sizes = network_sizes(model.manifest);

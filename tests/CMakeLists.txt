@@ -165,6 +165,14 @@ set_tests_properties(cli.make_envelope_model PROPERTIES FIXTURES_SETUP envelope_
 add_test(NAME cli.info_envelope COMMAND ${cli} info envelope_model.safetensors WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli.info_envelope PROPERTIES FIXTURES_REQUIRED envelope_model PASS_REGULAR_EXPRESSION
   "envelope: object_distance \\[0\\.4, 4\\.0\\] m, object_azimuth \\[-180\\.0, 180\\.0\\] degrees, object_height \\[0\\.0, 1\\.75\\] m, object_size \\[0\\.03, 0\\.45\\] m, betas \\[-2\\.0, 2\\.0\\]\n")
+# A valid file toho generate cannot run (a 54-joint body): `toho info` runs generate's checks too.
+add_test(NAME cli.make_unrunnable_model
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/cli/make_unrunnable_model.py unrunnable_model.safetensors
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.make_unrunnable_model PROPERTIES FIXTURES_SETUP unrunnable_model)
+add_test(NAME cli.info_unrunnable_model COMMAND ${cli} info unrunnable_model.safetensors WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(cli.info_unrunnable_model PROPERTIES FIXTURES_REQUIRED unrunnable_model PASS_REGULAR_EXPRESSION
+  "toho: error: unrunnable_model.safetensors: toho generate cannot run this model: generator: the model's body has 54 joints")
 add_test(NAME cli.info_no_envelope COMMAND ${cli} info ${PROJECT_SOURCE_DIR}/tests/fixtures/tiny_model.safetensors)
 set_tests_properties(cli.info_no_envelope PROPERTIES PASS_REGULAR_EXPRESSION "envelope: none")
 add_test(NAME cli.info_fixture_model COMMAND ${cli} info ${PROJECT_SOURCE_DIR}/tests/fixtures/tiny_model.safetensors)

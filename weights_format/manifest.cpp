@@ -15,6 +15,8 @@ using nlohmann::json;
 
 [[noreturn]] void fail(const std::string& what) { throw Error("manifest: " + what); }
 
+constexpr double kMinBlendTau = 1e-4;
+
 const json& member(const json& object, const std::string& path, const char* key) {
   const auto it = object.find(key);
   if (it == object.end()) fail(path + key + " is missing");
@@ -164,6 +166,13 @@ ModelManifest ModelManifest::from_json(std::string_view text) {
   m.contact_head = contact.get<bool>();
   m.contact_markers = positive(inbetween, "inbetween.", "contact_markers", 1024);
   m.blend_tau = positive_real(inbetween, "inbetween.", "blend_tau", 0.5);
+  // The blend divides by it in float32: below this it is 0 or its reciprocal overflows.
+  if (m.blend_tau < kMinBlendTau) {
+    fail("inbetween.blend_tau must be at least " + json(kMinBlendTau).dump() +
+         " (a blend over less than a frame of any "
+         "rate the engine runs), found " +
+         weights::json_excerpt(member(inbetween, "inbetween.", "blend_tau")));
+  }
   if (const auto envelope = root.find("envelope"); envelope != root.end()) m.envelope = read_envelope(*envelope);
   // Every tensor must stay indexable with 32 bits in the kernels.
   if (m.connector_size() * m.hyper_hidden > 0xffffffffull) {

@@ -177,6 +177,8 @@ def validate_manifest(data) -> None:
     # blend windows must not overlap); the C++ reader has the same bound.
     if data["inbetween"]["blend_tau"] > 0.5:
         _fail(f"inbetween.blend_tau must be in (0, 0.5], found {json.dumps(data['inbetween']['blend_tau'])}")
+    if data["inbetween"]["blend_tau"] < 1e-4:  # as weights_format/manifest.cpp: float32 divides by it
+        _fail(f"inbetween.blend_tau must be at least 0.0001, found {json.dumps(data['inbetween']['blend_tau'])}")
     if "envelope" in data:
         validate_envelope(data["envelope"])
 

@@ -168,6 +168,12 @@ struct Generator::Impl {
         goal(b, model, "goal_net"),
         inbetweener(b, model),
         rig(b, body_model) {
+    // The stages are written for the SMPL-X tree and its first 10 shape directions.
+    if (manifest.joints != kBodyJoints || manifest.betas != kBodyShapes) {
+      throw Error("generator: the model's body has " + std::to_string(manifest.joints) + " joints and " +
+                  std::to_string(manifest.betas) + " betas; the engine runs " + std::to_string(kBodyJoints) + " and " +
+                  std::to_string(kBodyShapes));
+    }
     const auto it = model.tensors.find("bps.basis");
     if (it == model.tensors.end()) throw Error("generator: the model has no tensor 'bps.basis'");
     basis = upload(b, it->second.values);

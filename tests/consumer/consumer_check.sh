@@ -35,7 +35,8 @@ cmake -S "$example" -B "$work/subdirectory" -DCMAKE_BUILD_TYPE=Release \
 if [ "${TOHO_CONSUMER_FULL:-0}" = 1 ]; then
   cmake --build "$work/subdirectory" >>"$work/subdirectory.log"
   "$work/subdirectory/hello_generate"
+  echo "consumer: ok (installed package built and ran; add_subdirectory built and ran)"
 else
   cmake --build "$work/subdirectory" --target main.cpp.o >>"$work/subdirectory.log"
+  echo "consumer: ok (installed package built and ran; add_subdirectory configured and compiled)"
 fi
-echo "consumer: ok (installed package built and ran; add_subdirectory configured and compiled)"

@@ -24,6 +24,17 @@ def entry(dtype, shape, begin, end):
 
 F32x2 = entry("F32", [2], 0, 8)
 
+TINY_MANIFEST_BLEND_1E300 = {
+    "format": "toho-weights", "version": 1, "provenance": "tests/hostile/make_hostile.py",
+    "tasks": ["lift"], "goal_tasks": ["touch", "lift"],
+    "body": {"joints": 55, "betas": 10},
+    "object_sampler": {"latent_dim": 4, "hidden": 16},
+    "goal_net": {"latent_dim": 4, "hidden": 16, "rh2obj_points": 99},
+    "bps": {"points": 64, "radius": 0.15},
+    "inbetween": {"hyper_hidden": 16, "hyper_res_blocks": 2, "layers": 2, "width": 16, "rank": 2,
+                  "time_frequencies": 4, "contact_head": True, "contact_markers": 8, "blend_tau": 1e-300},
+}
+
 CASES = {
     "empty": (b"", "too short for a safetensors header"),
     "short": (b"\x08\x00\x00", "too short for a safetensors header"),
@@ -71,6 +82,9 @@ CASES = {
                           "manifest: not valid JSON"),
     "manifest_wrong_format": (image({"__metadata__": {"toho": json.dumps({"format": "other"})}, "a": F32x2}, b"\0" * 8),
                               "manifest: format must be \"toho-weights\""),
+    # Positive, but 0 in float32: the endpoint blend would divide by it.
+    "blend_tau_underflow": (image({"__metadata__": {"toho": json.dumps(TINY_MANIFEST_BLEND_1E300)}, "a": F32x2},
+                                  b"\0" * 8), "manifest: inbetween.blend_tau must be at least 0.0001"),
 }
 
 
