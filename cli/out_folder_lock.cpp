@@ -7,7 +7,6 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include "toho/error.hpp"
 
@@ -49,8 +48,6 @@ OutFolderLock::OutFolderLock(const std::filesystem::path& folder, uint64_t shard
       sharded ? "shard " + std::to_string(shard) + "/" + std::to_string(shards) : "a run over all requests";
   folder_.path = folder / ".toho.lock";
   folder_.fd = take(folder_.path, sharded ? LOCK_SH : LOCK_EX, what, name);
-  std::ostringstream holder;
-  holder << "pid " << ::getpid() << ", " << what;
   if (sharded) {
     shard_.path = folder / (".toho-shard-" + std::to_string(shard) + "-of-" + std::to_string(shards) + ".lock");
     try {
@@ -62,7 +59,7 @@ OutFolderLock::OutFolderLock(const std::filesystem::path& folder, uint64_t shard
   }
   // Who holds it, for the message a second run gives (best effort: the lock is what counts).
   const Held& mine = sharded ? shard_ : folder_;
-  const std::string line = holder.str() + "\n";
+  const std::string line = "pid " + std::to_string(::getpid()) + ", " + what + "\n";
   if (::ftruncate(mine.fd, 0) == 0) {
     [[maybe_unused]] const ssize_t wrote = ::pwrite(mine.fd, line.data(), line.size(), 0);
   }
@@ -72,11 +69,7 @@ OutFolderLock::~OutFolderLock() {
   release(shard_.fd, shard_.path, true);
   // Another shard may still share the folder's lock: only a run that can take it exclusively
   // now removes it.
-  if (folder_.fd >= 0 && ::flock(folder_.fd, LOCK_EX | LOCK_NB) == 0) {
-    release(folder_.fd, folder_.path, true);
-  } else {
-    release(folder_.fd, folder_.path, false);
-  }
+  release(folder_.fd, folder_.path, folder_.fd >= 0 && ::flock(folder_.fd, LOCK_EX | LOCK_NB) == 0);
 }
 
 }  // namespace toho::cli

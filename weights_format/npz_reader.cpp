@@ -161,16 +161,28 @@ NpyHeader read_header(MemberStream& stream, const Member& member, const std::str
   return parse_npy_header(bytes, data_offset, where);
 }
 
-// The data bytes the header gives, which must be what the member holds after it.
-uint64_t checked_data_bytes(const NpyHeader& header, const Member& member, size_t offset, const std::string& where) {
-  const uint64_t needed = header.data_bytes();
-  const uint64_t present = member.size - offset;
-  if (needed != present) {
-    fail(where, "header says shape " + npy_shape_string(header.shape) + " of " + header.descr + " = " +
-                    std::to_string(needed) + " bytes but " + std::to_string(present) + " bytes follow");
+// A member opened for reading: its .npy header parsed, the stream at the first data byte.
+struct OpenedMember {
+  OpenedMember(zip_t* zip, const Member& m, std::string w)
+      : member(m), where(std::move(w)), stream(zip, m, where), header(read_header(stream, m, where, &offset)) {}
+
+  // The data bytes the header gives, which must be what the member holds after it.
+  uint64_t data_bytes() const {
+    const uint64_t needed = header.data_bytes();
+    const uint64_t present = member.size - offset;
+    if (needed != present) {
+      fail(where, "header says shape " + npy_shape_string(header.shape) + " of " + header.descr + " = " +
+                      std::to_string(needed) + " bytes but " + std::to_string(present) + " bytes follow");
+    }
+    return needed;
   }
-  return needed;
-}
+
+  const Member& member;
+  std::string where;
+  MemberStream stream;
+  size_t offset = 0;  // bytes of the header (declared before `header`, which sets it)
+  NpyHeader header;
+};
 
 }  // namespace
 
@@ -249,51 +261,46 @@ const std::filesystem::path& NpzReader::path() const { return archive_->path; }
 
 NpyHeader NpzReader::header(std::string_view name) {
   const Member& member = archive_->find(name);
-  const std::string where = archive_->where(member);
-  MemberStream stream(archive_->zip, member, where);
-  size_t offset = 0;
-  return read_header(stream, member, where, &offset);
+  return OpenedMember(archive_->zip, member, archive_->where(member)).header;
 }
 
 NpyArray NpzReader::read(std::string_view name) { return read(name, ~uint64_t{0}); }
 
 NpyArray NpzReader::read(std::string_view name, uint64_t max_bytes) {
   const Member& member = archive_->find(name);
-  const std::string where = archive_->where(member);
-  MemberStream stream(archive_->zip, member, where);
-  size_t offset = 0;
+  OpenedMember m(archive_->zip, member, archive_->where(member));
+  const std::string& where = m.where;
   NpyArray array;
-  array.header = read_header(stream, member, where, &offset);
+  array.header = m.header;
   if (array.header.type == NpyType::object) return array;  // a pickle: skipped, not inflated
-  const uint64_t needed = checked_data_bytes(array.header, member, offset, where);
+  const uint64_t needed = m.data_bytes();
   if (needed > max_bytes) {
     fail(where, "holds " + std::to_string(needed) + " bytes of data (shape " + npy_shape_string(array.header.shape) +
                     "), over the " + std::to_string(max_bytes) + "-byte limit for this array");
   }
   array.data.resize(static_cast<size_t>(needed));
-  stream.read(array.data);
-  stream.finish();
+  m.stream.read(array.data);
+  m.stream.finish();
   return array;
 }
 
 NpyArray NpzReader::read_leading(std::string_view name, uint64_t rows) {
   const Member& member = archive_->find(name);
-  const std::string where = archive_->where(member);
-  MemberStream stream(archive_->zip, member, where);
-  size_t offset = 0;
+  OpenedMember m(archive_->zip, member, archive_->where(member));
+  const std::string& where = m.where;
   NpyArray array;
-  array.header = read_header(stream, member, where, &offset);
+  array.header = m.header;
   if (array.header.type == NpyType::object) fail(where, "is an object array; its rows cannot be read");
   if (array.header.fortran_order) fail(where, "is in Fortran order; its leading rows are not contiguous");
   if (array.header.shape.empty() || array.header.shape[0] < rows) {
     fail(where, "has shape " + npy_shape_string(array.header.shape) + ", fewer than the " + std::to_string(rows) +
                     " rows wanted");
   }
-  const uint64_t all = checked_data_bytes(array.header, member, offset, where);
+  const uint64_t all = m.data_bytes();
   const uint64_t row_bytes = array.header.shape[0] == 0 ? 0 : all / array.header.shape[0];
   array.header.shape[0] = rows;
   array.data.resize(static_cast<size_t>(rows * row_bytes));
-  stream.read(array.data);  // the rest of the member is never inflated (so its CRC is not checked)
+  m.stream.read(array.data);  // the rest of the member is never inflated (so its CRC is not checked)
   return array;
 }
 

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "runtime/math/motion_math.hpp"
+#include "runtime/math/shortest_number.hpp"
 #include "runtime/pipeline/canonical_frame.hpp"
 #include "runtime/pipeline/refine_figures.hpp"
 #include "runtime/pipeline/request_checks.hpp"
@@ -678,8 +679,8 @@ std::vector<GeneratedMotion> Generator::generate(std::span<const GenerateRequest
   if (stats != nullptr) *stats = {};
   // Scales every latent of every request: out of range, nothing runs.
   if (!(options.temperature >= 0 && options.temperature <= kMaxTemperature)) {
-    throw Error("generate: temperature " + std::to_string(options.temperature) + " is outside [0, " +
-                std::to_string(static_cast<int>(kMaxTemperature)) + "]");
+    throw Error("generate: temperature " + runtime::shortest_text(options.temperature) + " is outside [0, " +
+                runtime::shortest_text(kMaxTemperature) + "]");
   }
   std::vector<GeneratedMotion> out(requests.size());
   std::vector<Prepared> ready;

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <utility>
 
+#include "runtime/math/shortest_number.hpp"
 #include "toho/error.hpp"
 #include "toho/tau_schedule.hpp"
 
@@ -13,12 +13,6 @@ namespace {
 
 std::string field_error(size_t index, const std::string& what) {
   return "request " + std::to_string(index) + ": " + what;
-}
-
-std::string number(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.6g", value);
-  return text;
 }
 
 // How far R is from a rotation: the largest entry of R·Rᵀ - I, or |det R - 1|.
@@ -67,13 +61,13 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
   for (size_t k = 0; k < q.betas.size(); ++k) {
     if (!std::isfinite(q.betas[k])) return field_error(index, "betas[" + std::to_string(k) + "] is not finite");
     if (std::fabs(q.betas[k]) > kMaxBetaMagnitude) {
-      return field_error(index, "betas[" + std::to_string(k) + "] = " + number(q.betas[k]) + " is outside [-" +
-                                    number(kMaxBetaMagnitude) + ", " + number(kMaxBetaMagnitude) + "]");
+      return field_error(index, "betas[" + std::to_string(k) + "] = " + shortest_text(q.betas[k]) + " is outside [-" +
+                                    shortest_text(kMaxBetaMagnitude) + ", " + shortest_text(kMaxBetaMagnitude) + "]");
     }
   }
   if (!q.keyframes && !(q.object->radius <= kMaxObjectReachMeters)) {
-    return field_error(index, "object '" + q.object->name + "' reaches " + number(q.object->radius) +
-                                  " m from its origin, over the " + number(kMaxObjectReachMeters) +
+    return field_error(index, "object '" + q.object->name + "' reaches " + shortest_text(q.object->radius) +
+                                  " m from its origin, over the " + shortest_text(kMaxObjectReachMeters) +
                                   " m limit (is its scale right?)");
   }
   const uint32_t pose = model.pose_size();
@@ -97,8 +91,9 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
        {std::pair{"start_translation", &q.start_translation}, std::pair{"object_translation", &q.object_translation}}) {
     for (int k = 0; k < 3; ++k) {
       if (std::fabs((*position)[k]) > kMaxPositionMeters) {
-        return field_error(index, std::string(field) + "[" + std::to_string(k) + "] = " + number((*position)[k]) +
-                                      " m is over " + number(kMaxPositionMeters) + " m from the origin");
+        return field_error(index, std::string(field) + "[" + std::to_string(k) +
+                                      "] = " + shortest_text((*position)[k]) + " m is over " +
+                                      shortest_text(kMaxPositionMeters) + " m from the origin");
       }
     }
   }
@@ -106,8 +101,8 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
     if (!std::isfinite(v)) return field_error(index, "object_rotation is not finite");
   }
   if (const float error = rotation_error(q.object_rotation); error > kRotationTolerance) {
-    return field_error(index,
-                       "object_rotation is not a rotation (off by " + number(error) + "; R·Rᵀ must be I, det R 1)");
+    return field_error(
+        index, "object_rotation is not a rotation (off by " + shortest_text(error) + "; R·Rᵀ must be I, det R 1)");
   }
   try {
     checked.tau_approach = q.approach.tau.empty() ? tau_uniform(64) : q.approach.tau;
@@ -120,8 +115,8 @@ std::string check_request(const GenerateRequest& q, size_t index, const ModelMan
   for (const SegmentTiming* t : {&q.approach, &q.manipulation}) {
     if (!(t->duration_seconds > 0) || !(t->duration_seconds <= kMaxSegmentSeconds)) {
       return field_error(index, std::string(t == &q.approach ? "approach" : "manipulation") +
-                                    " duration_seconds must be in (0, " + number(kMaxSegmentSeconds) + "], not " +
-                                    number(t->duration_seconds));
+                                    " duration_seconds must be in (0, " + shortest_text(kMaxSegmentSeconds) +
+                                    "], not " + shortest_text(t->duration_seconds));
     }
   }
   return {};
