@@ -327,20 +327,15 @@ std::vector<CliRequest> build_requests(const RequestDefaults& defaults, const st
     std::ifstream in(jsonl_path);
     if (!in) throw Error(jsonl_path + ": cannot open the requests file");
     std::string line;
-    // Counted first, in one cheap pass: a file of a million lines is refused in a fraction of a
-    // second instead of after gigabytes of parsed requests.
-    uint64_t lines = 0;
-    while (std::getline(in, line)) {
-      if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
-    }
-    if (lines > max_requests) {
-      throw UsageError(jsonl_path + ": " + std::to_string(lines) + " requests, over the limit of " +
-                       std::to_string(max_requests) + " for one run; " + limit_hint);
-    }
-    in.clear();
-    in.seekg(0);
+    // One pass, which a pipe allows (--requests /dev/stdin): the request past the limit stops
+    // it, before a file of a million lines has filled memory with parsed requests.
+    uint64_t requests = 0;
     for (size_t number = 1; std::getline(in, line); ++number) {
       if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      if (++requests > max_requests) {
+        throw UsageError(jsonl_path + ":" + std::to_string(number) + ": more than " + std::to_string(max_requests) +
+                         " requests, the limit for one run; " + limit_hint);
+      }
       const std::string where = jsonl_path + ":" + std::to_string(number);
       json j;
       try {

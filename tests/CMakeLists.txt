@@ -245,6 +245,9 @@ foreach(backend cpu vulkan)
   set_tests_properties(cli.batch_same_bytes_${backend} PROPERTIES ENVIRONMENT "TOHO_VALIDATION=1"
     PASS_REGULAR_EXPRESSION "batch checks passed" FAIL_REGULAR_EXPRESSION "validation (warning|error)")
 endforeach()
+add_test(NAME cli.out_folder_lock
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/out_lock_checks.sh ${cli} ${CMAKE_CURRENT_BINARY_DIR}/out_lock)
+set_tests_properties(cli.out_folder_lock PROPERTIES PASS_REGULAR_EXPRESSION "out lock checks passed")
 add_test(NAME cli.generate_bad_shard COMMAND ${cli} generate --shard 3/3)
 set_tests_properties(cli.generate_bad_shard PROPERTIES PASS_REGULAR_EXPRESSION "--shard K/N needs 0 <= K < N, not '3/3'")
 add_test(NAME cli.generate_names_collide
