@@ -8,70 +8,75 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "cli/backend_choice.hpp"
 #include "cli/commands.hpp"
-#include "cli/generate_request.hpp"
 #include "cli/option_reader.hpp"
 #include "cli/out_folder_lock.hpp"
+#include "cli/request_fields.hpp"
+#include "cli/request_set.hpp"
 #include "cli/run_manifest.hpp"
+#include "cli/write_pool.hpp"
 #include "runtime/export/refinement_json.hpp"
 #include "toho/motion_export.hpp"
 #include "toho/toho.hpp"
 
 namespace toho::cli {
 
-const char* const kGenerateHelp =
-    "usage: toho generate [options]\n"
-    "  Generates human-object interactions (object sampler, goal net, inbetweening, object motion)\n"
-    "  and writes each as .glb (skinned body + object, animated), .npz (AMASS style) and .json.\n"
-    "  With no options: the embedded default model, the procedural body standing on the ground at\n"
-    "  the origin facing +z, a built-in mug on a table 1.6 m ahead, the model's first task.\n"
-    "\n"
-    "  --model FILE          toho-weights model (default: the embedded default model; toho info --default)\n"
-    "  --body FILE.npz       a SMPL-X model file (default: the procedural body); --gender names it in the npz\n"
-    "  --task NAME           one of the model's tasks (default: the first)\n"
-    "  --object NAME|FILE    a built-in object (mug, bottle, box, bowl, ball, crate) or an .obj/.ply mesh or point "
-    "cloud\n"
-    "  --object-scale S      multiplies every coordinate of the object (default 1; e.g. 0.001 for a mesh in mm)\n"
-    "  --object-pose X,Y,Z[,RX,RY,RZ]  initial object translation (m) and axis-angle rotation (rad)\n"
-    "                        (default -0.15,0.92,1.6: on a table 0.87 m high ahead, a little to the right)\n"
-    "  --support auto|none   auto (default): the exported scene has a box under an object that starts at least\n"
-    "                        2 cm above the floor (a table top 0.15 m wider than the object); none: no box\n"
-    "  --betas B0,B1,...     up to 10 shape coefficients\n"
-    "  --start-pose P|FILE   start pose: a preset, stand (default, arms down) or rest (T-pose), or a file:\n"
-    "                        .npz (AMASS poses/trans, frame 0) or .json (pose_axis_angle or pose_6d, translation);\n"
-    "                        without a translation the body stands on the ground (lowest vertex at y = 0)\n"
-    "  --frames N[,M]        frames of the approach [and manipulation]\n"
-    "  --fps F               frame rate for --frames, --duration and the exports (default 30)\n"
-    "  --duration S[,T]      seconds of the approach [and manipulation] (default 3.15 each: the\n"
-    "                        default model's training segments, 64 frames at 20 fps; 96 frames at 30 fps)\n"
-    "  --tau SPEC[;SPEC]     τ schedules (uniform:N, dense-start:N:Q, dense-end:N:Q, speed:S@N, curve:..., list:..., "
-    "duration:S@F)\n"
-    "  --seed N              latent seed (default 0)\n"
-    "  --temperature T       scales the latents (default 1)\n"
-    "  --refine on|off       stage 5 (default on): feet planted and above the floor, the hand on the object and\n"
-    "                        the object rigid in it, carried to stage 1's target (docs/REFINEMENT.md); off: the\n"
-    "                        networks' motion as it is\n"
-    "  --variations N        N motions per request, each from its own latent stream\n"
-    "  --requests FILE.jsonl one request per line; its keys override the flags: id (default: the 0-based line\n"
-    "                        number; latents are keyed by seed, id and variation), task, object, object_scale,\n"
-    "                        object_translation, object_rotation, support, betas, start_pose, start_translation,\n"
-    "                        seed, variations, variation, fps, frames, duration, approach_tau, manipulation_tau,\n"
-    "                        approach_duration, manipulation_duration (a .json export's \"request\" is such a line)\n"
-    "  --backend B           vulkan, cpu or auto (default: auto, a GPU if there is one, else cpu)\n"
-    "  --device SELECTOR     Vulkan device index or name substring\n"
-    "  --out DIR             output directory (default: toho-out)\n"
-    "  --format LIST         any of glb,npz,json (default: all three)\n"
-    "  --force               overwrite existing outputs\n"
-    "  --name TEMPLATE       output names from {id}, {variation}, {task}, {seed} (default request_{id}, and\n"
-    "                        _v{variation} with --variations)\n"
-    "  --shard K/N           only the requests whose id % N == K (docs/BATCH.md)\n"
-    "  --resume              skip requests OUT/manifest.jsonl records as written (files present, same SHA-256)\n"
-    "  --quiet               no progress line;  --json  print a JSON summary on stdout\n";
+namespace {
+
+std::string generate_help() {
+  return std::string(
+             "usage: toho generate [options]\n"
+             "  Generates human-object interactions (object sampler, goal net, inbetweening, object motion,\n"
+             "  refinement) and writes each as .glb (skinned body + object, animated), .npz (AMASS style) and\n"
+             "  .json. With no options: the embedded default model, the procedural body standing on the ground at\n"
+             "  the origin facing +z, a built-in mug on a table 1.6 m ahead, the model's first task.\n"
+             "\n"
+             "request options (each sets a requests-file key, listed below):\n") +
+         request_flags_help() +
+         "\n"
+         "run options:\n"
+         "  --model FILE            toho-weights model (default: the embedded default model; toho info --default)\n"
+         "  --body FILE.npz         a SMPL-X model file (default: the procedural body); --gender names it in the npz\n"
+         "  --temperature T         scales the latents (default 1)\n"
+         "  --refine on|off         stage 5 (default on): feet planted and above the floor, the hand on the object\n"
+         "                          and the object rigid in it, carried to stage 1's target (docs/REFINEMENT.md)\n"
+         "  --requests FILE.jsonl   one request per line (- reads standard input); its keys override the flags\n"
+         "  --backend B             vulkan, cpu or auto (default: auto, a GPU if there is one, else cpu)\n"
+         "  --device SELECTOR       Vulkan device index or name substring\n"
+         "  --out DIR               output directory (default: toho-out)\n"
+         "  --format LIST           any of glb,npz,json (default: all three)\n"
+         "  --force                 overwrite existing outputs\n"
+         "  --name TEMPLATE         output names from {id}, {variation}, {task}, {seed} (default request_{id}, and\n"
+         "                          _v{variation} with variations)\n"
+         "  --shard K/N             only the requests whose id % N == K (docs/BATCH.md)\n"
+         "  --resume                skip requests OUT/manifest.jsonl records as written (files present, same SHA-256)\n"
+         "  --writers N             threads writing files while the next requests generate (default: half the\n"
+         "                          hardware threads, 1 to 8)\n"
+         "  --chunk-frames N        frames generated per step (default 2048 on cpu, 16384 on vulkan): more is\n"
+         "                          faster on a GPU, less holds less memory\n"
+         "  --quiet                 no progress line;  --json  print a JSON summary on stdout\n"
+         "\n"
+         "requests-file keys (one JSON object per line; a .json export's \"request\" is such a line, and gives the\n"
+         "same motion bit for bit):\n" +
+         request_keys_help() +
+         "\n"
+         "exit status: 0 every request written; 1 a request failed (named on stderr and in OUT/manifest.jsonl; the\n"
+         "others are written) or a file could not be read; 2 bad usage (a flag, a requests line or key; nothing is\n"
+         "written)\n";
+}
+
+}  // namespace
+
+const char* const kGenerateHelp = [] {
+  static const std::string text = generate_help();
+  return text.c_str();
+}();
 
 namespace {
 
@@ -81,8 +86,15 @@ struct Flags {
   uint64_t shard = 0, shards = 1;  // --shard K/N: the requests whose id % N == K
   float temperature = 1.0f;
   bool refine = true;
-  RequestDefaults defaults;
+  unsigned writers = WritePool::default_threads();
+  std::optional<uint64_t> chunk_frames;  // none: by backend (kCpuChunkFrames, kStreamChunkFrames)
+  StartPoses poses;                      // every start pose read, by source
+  RequestSpec defaults;                  // the request flags over RequestSpec's defaults: what each line starts from
 };
+
+// The cpu backend gains little from batches larger than this (a few percent), and memory holds
+// one chunk: so a run of any length peaks near a 10-request run (docs/BATCH.md, "Memory").
+constexpr uint64_t kCpuChunkFrames = 2048;
 
 uint64_t parse_count(const std::string& text, const std::string& flag, uint64_t max) {
   if (text.empty() || text.size() > 12 || text.find_first_not_of("0123456789") != std::string::npos ||
@@ -100,11 +112,13 @@ std::pair<std::string, std::string> split_two(const std::string& text, char sepa
 
 Flags parse_flags(const std::vector<std::string>& args) {
   Flags f;
-  std::optional<std::string> frames, duration, tau;
+  RequestFlags request;
   OptionReader r("toho generate", args, " (see toho generate --help)");
   while (r.next()) {
     const std::string flag = "toho generate: " + r.arg();
-    if (r.is("--model")) {
+    if (const RequestField* field = request_field_for_flag(r.arg())) {
+      request.take(*field, r.value(), "toho generate");
+    } else if (r.is("--model")) {
       f.model = r.value();
     } else if (r.is("--body")) {
       f.body = r.value();
@@ -113,60 +127,17 @@ Flags parse_flags(const std::vector<std::string>& args) {
       if (f.gender != "neutral" && f.gender != "male" && f.gender != "female") {
         throw UsageError(flag + " must be neutral, male or female, not '" + f.gender + "'");
       }
-    } else if (r.is("--task")) {
-      f.defaults.task = r.value();
-    } else if (r.is("--object")) {
-      f.defaults.object = r.value();
-    } else if (r.is("--object-scale")) {
-      const std::string text = r.value();
-      const auto v = parse_floats(text, flag, 1, 1);
-      if (!is_object_scale(v[0])) throw UsageError(flag + " must be a positive finite number, not '" + text + "'");
-      f.defaults.object_scale = v[0];
-    } else if (r.is("--object-pose")) {
-      const auto v = parse_floats(r.value(), flag, 3, 6);
-      f.defaults.object_translation = {v[0], v[1], v[2]};
-      if (v.size() > 3) {
-        if (v.size() != 6) throw UsageError(flag + " takes 3 or 6 numbers");
-        f.defaults.object_axis_angle = {v[3], v[4], v[5]};
-        check_rotation_angle(f.defaults.object_axis_angle, flag);
-      }
-    } else if (r.is("--support")) {
-      const std::string mode = r.value();
-      if (mode != "auto" && mode != "none") throw UsageError(flag + " must be auto or none, not '" + mode + "'");
-      f.defaults.support = mode == "auto";
-    } else if (r.is("--betas")) {
-      const auto v = parse_floats(r.value(), flag, 1, kBodyShapes);
-      f.defaults.betas = {};
-      std::copy(v.begin(), v.end(), f.defaults.betas.begin());
-    } else if (r.is("--start-pose")) {
-      try {
-        load_start_pose(r.value(), f.defaults);
-      } catch (const UsageError& e) {
-        throw UsageError(flag + ": " + e.what());
-      }
-    } else if (r.is("--frames")) {
-      frames = r.value();
-    } else if (r.is("--fps")) {
-      const auto v = parse_floats(r.value(), flag, 1, 1);
-      if (!(v[0] > 0) || v[0] > 10000) throw UsageError(flag + " must be in (0, 10000]");
-      f.defaults.fps = v[0];
-    } else if (r.is("--duration")) {
-      duration = r.value();
-    } else if (r.is("--tau")) {
-      tau = r.value();
-    } else if (r.is("--seed")) {
-      f.defaults.seed = parse_count(r.value(), flag, ~0ull >> 1);
     } else if (r.is("--refine")) {
       f.refine = r.on_off();
     } else if (r.is("--temperature")) {
-      const auto v = parse_floats(r.value(), flag, 1, 1);
-      if (!(v[0] >= 0 && v[0] <= kMaxTemperature)) {
-        throw UsageError(flag + " must be in [0, " + std::to_string(static_cast<int>(kMaxTemperature)) + "]");
+      const std::string text = r.value();
+      char* end = nullptr;
+      const double t = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !(t >= 0 && t <= kMaxTemperature)) {
+        throw UsageError(flag + " must be in [0, " + std::to_string(static_cast<int>(kMaxTemperature)) + "], not '" +
+                         text + "'");
       }
-      f.temperature = v[0];
-    } else if (r.is("--variations")) {
-      f.defaults.variations = static_cast<uint32_t>(parse_count(r.value(), flag, 10000));
-      if (f.defaults.variations == 0) throw UsageError(flag + " must be at least 1");
+      f.temperature = static_cast<float>(t);
     } else if (r.is("--requests")) {
       f.requests_file = r.value();
     } else if (r.is("--backend")) {
@@ -196,6 +167,12 @@ Flags parse_flags(const std::vector<std::string>& args) {
       f.shards = parse_count(n, flag, kMaxRequestId);
       if (f.shards == 0 || f.shard >= f.shards)
         throw UsageError(flag + " K/N needs 0 <= K < N, not '" + k + "/" + n + "'");
+    } else if (r.is("--writers")) {
+      f.writers = static_cast<unsigned>(parse_count(r.value(), flag, 64));
+      if (f.writers == 0) throw UsageError(flag + " must be at least 1");
+    } else if (r.is("--chunk-frames")) {
+      f.chunk_frames = parse_count(r.value(), flag, 1u << 24);
+      if (*f.chunk_frames == 0) throw UsageError(flag + " must be at least 1");
     } else if (r.is("--resume")) {
       f.resume = true;
     } else if (r.is("--force")) {
@@ -208,38 +185,105 @@ Flags parse_flags(const std::vector<std::string>& args) {
       r.unknown();
     }
   }
-  // Schedules, resolved per request after its line's keys (resolve_segment): --tau wins; else
-  // --frames and/or --duration at --fps; else 3.15 s per segment at --fps.
-  RequestDefaults::Segment* segments[2] = {&f.defaults.approach, &f.defaults.manipulation};
-  if (frames) {
-    const auto [a, m] = split_two(*frames, ',');
-    const std::string parts[2] = {a, m};
-    for (int k = 0; k < 2; ++k) {
-      const uint64_t n = parse_count(parts[k], "toho generate: --frames", max_tau_frames);
-      if (n == 0) throw UsageError("toho generate: --frames must be at least 1");
-      segments[k]->frames = static_cast<uint32_t>(n);
-    }
-  }
-  if (duration) {
-    const auto [a, m] = split_two(*duration, ',');
-    const std::string parts[2] = {a, m};
-    for (int k = 0; k < 2; ++k) {
-      const double d = parse_floats(parts[k], "toho generate: --duration", 1, 1)[0];
-      if (!(d > 0)) throw UsageError("toho generate: --duration must be > 0 seconds");
-      segments[k]->duration = d;
-    }
-  }
-  if (tau) {
-    const auto [a, m] = split_two(*tau, ';');
-    segments[0]->tau = a, segments[1]->tau = m;
-  }
+  request.apply(f.defaults, f.poses);
   return f;
 }
+
+// What every write job shares: the run's settings, counters and outputs. Jobs run on the
+// WritePool's threads, so everything that changes is under `mutex`.
+struct RunOutputs {
+  const Flags& flags;
+  const BodyModel& body;
+  const MotionModelInfo& model;
+  const RunManifest& manifest;
+  std::vector<std::string> formats;
+  size_t total = 0;
+  bool progress = false;
+  std::chrono::steady_clock::time_point start;
+
+  std::mutex mutex;
+  size_t written = 0, failed = 0;
+  uint64_t frames = 0;
+  double write_seconds = 0;             // writing and hashing the files, all requests, all threads
+  double write_wait_seconds = 0;        // what generation waited for the writers (WritePool::waited_seconds)
+  std::vector<nlohmann::json> entries;  // for the --json summary only: a long run without it keeps none
+};
+
+// Writes one request's files, hashes them and appends its manifest line; a failure is the
+// request's own (recorded, its files removed), and the others go on.
+void write_request(RunOutputs& run, size_t index, const CliRequest& r, const GeneratedMotion& g) {
+  const Flags& f = run.flags;
+  const auto request_start = std::chrono::steady_clock::now();
+  nlohmann::json entry = {
+      {"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"where", r.where}, {"frames", g.frames}};
+  if (g.refinement) entry["refinement"] = exports::refinement_json(*g.refinement);
+  for (const auto& w : g.warnings) entry["warnings"].push_back(w);
+  std::vector<std::filesystem::path> paths;
+  std::string error;
+  try {
+    if (!g.error.empty()) throw Error(g.error);
+    const MotionExportInput input{&g,     &run.body, r.request.betas, r.request.object.get(),
+                                  r.name, run.model, r.support,       {&r.request, r.understood}};
+    for (const auto& ext : run.formats) {
+      const auto path = std::filesystem::path(f.out) / (r.name + "." + ext);
+      if (ext == "glb") write_glb(path, input);
+      if (ext == "npz") write_amass_npz(path, input, r.fps);
+      if (ext == "json") write_motion_json(path, input, r.fps, r.understood);
+      paths.push_back(path);
+      entry["files"].push_back(path.string());
+      entry["sha256"][path.filename().string()] = file_sha256(path);
+    }
+  } catch (const Error& e) {
+    // Nothing half-made is left: the request's files written so far go too.
+    for (const auto& path : paths) std::filesystem::remove(path);
+    paths.clear();
+    entry.erase("files");
+    entry.erase("sha256");
+    entry["error"] = e.what();
+    error = e.what();
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - request_start).count();
+  entry["seconds"] = seconds;
+  run.manifest.append(entry);
+
+  std::lock_guard lock(run.mutex);
+  run.write_seconds += seconds;
+  if (error.empty()) {
+    ++run.written;
+    run.frames += g.frames;
+  } else {
+    ++run.failed;
+  }
+  if (!f.json_summary) {
+    for (const auto& w : g.warnings) std::cerr << "toho generate: warning: " << w << "\n";
+    if (!error.empty()) std::cerr << "toho generate: error: " << r.where << ": " << error << "\n";
+    if (!f.quiet) {
+      for (const auto& path : paths) std::cout << "wrote " << path.string() << "\n";
+    }
+  }
+  if (f.json_summary) run.entries[index] = std::move(entry);
+  if (run.progress) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.start).count();
+    const size_t handled = run.written + run.failed;
+    const double left = elapsed * static_cast<double>(run.total - handled) / static_cast<double>(handled);
+    std::fprintf(stderr, "\rtoho generate: %zu/%zu requests written, %.0f frames/s, %.0f s left   ", handled, run.total,
+                 static_cast<double>(run.frames) / std::max(elapsed, 1e-9), left);
+    std::fflush(stderr);
+  }
+}
+
+// A window of the run's requests, made whole when it comes up; the write jobs share it, so it
+// is freed when its last file is written.
+struct Window {
+  size_t first = 0;  // the index of its first request in the run
+  std::vector<CliRequest> requests;
+  std::vector<GenerateRequest> batch;  // the Generator's view: moved out of requests
+};
 
 }  // namespace
 
 int generate_command(const std::vector<std::string>& args) {
-  const Flags f = parse_flags(args);
+  Flags f = parse_flags(args);
   // The model when --model is not given: compiled into the library, so the main job needs no file.
   const Model model = f.model.empty() ? load_default_model() : load_model(f.model);
   const MotionModelInfo model_info{f.model.empty() ? std::string(default_model_name()) : f.model, f.model.empty(),
@@ -255,7 +299,8 @@ int generate_command(const std::vector<std::string>& args) {
   }
   const BodyModel& body = f.body.empty() ? procedural_body() : loaded;
   const uint64_t max_requests = kMaxRequestsPerRun * f.shards;
-  std::vector<CliRequest> all = build_requests(f.defaults, f.requests_file, model.manifest, body, max_requests);
+  std::vector<RequestEntry> all =
+      read_requests(f.defaults, f.requests_file, model.manifest, body, max_requests, f.poses);
   if (!f.name_template.empty()) apply_name_template(f.name_template, all);
   check_unique_names(all);
 
@@ -269,17 +314,17 @@ int generate_command(const std::vector<std::string>& args) {
   const bool manifest_existed = std::filesystem::exists(std::filesystem::path(f.out) / "manifest.jsonl");
   const RunManifest manifest(f.out);
   const std::set<std::string> done = f.resume ? manifest.completed() : std::set<std::string>();
-  std::vector<CliRequest> requests;
+  std::vector<RequestEntry> requests;
   size_t skipped = 0;
   for (auto& r : all) {
-    if (r.id % f.shards != f.shard) continue;
+    if (r.id() % f.shards != f.shard) continue;
     if (done.count(r.name) != 0) {
       ++skipped;
       continue;
     }
     requests.push_back(std::move(r));
   }
-  all.clear();
+  all = {};
   // Outputs: refuse to overwrite before any work is done (a resumed run redoes unfinished ones).
   for (const auto& r : requests) {
     for (const auto& ext : formats) {
@@ -298,91 +343,72 @@ int generate_command(const std::vector<std::string>& args) {
   }
 
   const Generator generator(*backend, model, body);
-  std::vector<GenerateRequest> batch;
-  batch.reserve(requests.size());
-  for (auto& r : requests) batch.push_back(std::move(r.request));  // held once: the exports read batch[i]
-  GenerateOptions options;
-  options.temperature = f.temperature;
-  options.refine = f.refine;
-  const bool progress = log && ::isatty(STDERR_FILENO);
-  const auto start = std::chrono::steady_clock::now();
-  nlohmann::json summary = {
-      {"model", {{"name", model_info.name}, {"embedded", model_info.embedded}, {"provenance", model_info.provenance}}},
-      {"backend", backend->name()},
-      {"outputs", nlohmann::json::array()}};
-  if (f.resume) summary["skipped"] = skipped;
-  // Kept for the --json summary only: a long run without it holds no per-request record.
-  std::vector<nlohmann::json> entries(f.json_summary ? requests.size() : 0);
-  size_t written = 0, failed = 0;
-  double write_seconds = 0;  // writing and hashing the files, all requests
-  uint64_t frames = 0;
-  // Each motion is written as soon as its chunk is read back, while the next chunk runs; a
-  // request that fails (its checks, or an export) is recorded and the others go on.
-  options.on_motion = [&](size_t i, GeneratedMotion&& g) {
-    const auto request_start = std::chrono::steady_clock::now();
-    const CliRequest& r = requests[i];
-    const GenerateRequest& q = batch[i];
-    nlohmann::json entry = {
-        {"id", r.id}, {"variation", r.variation}, {"name", r.name}, {"where", r.where}, {"frames", g.frames}};
-    if (g.refinement) entry["refinement"] = exports::refinement_json(*g.refinement);
-    for (const auto& w : g.warnings) {
-      entry["warnings"].push_back(w);
-      if (!f.json_summary) std::cerr << "toho generate: warning: " << w << "\n";
-    }
-    std::vector<std::filesystem::path> paths;
-    try {
-      if (!g.error.empty()) throw Error(g.error);
-      const MotionExportInput input{&g,     &body,      q.betas,   q.object.get(),
-                                    r.name, model_info, r.support, {&q, r.understood}};
-      for (const auto& ext : formats) {
-        const auto path = std::filesystem::path(f.out) / (r.name + "." + ext);
-        if (ext == "glb") write_glb(path, input);
-        if (ext == "npz") write_amass_npz(path, input, r.fps);
-        if (ext == "json") write_motion_json(path, input, r.fps, r.understood);
-        paths.push_back(path);
-        entry["files"].push_back(path.string());
-        entry["sha256"][path.filename().string()] = file_sha256(path);
-        if (!f.json_summary && !f.quiet) std::cout << "wrote " << path.string() << "\n";
-      }
-      ++written;
-      frames += g.frames;
-    } catch (const Error& e) {
-      // Nothing half-made is left: the request's files written so far go too.
-      for (const auto& path : paths) std::filesystem::remove(path);
-      entry.erase("files");
-      entry.erase("sha256");
-      entry["error"] = e.what();
-      ++failed;
-      if (!f.json_summary) std::cerr << "toho generate: error: " << r.where << ": " << e.what() << "\n";
-    }
-    entry["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - request_start).count();
-    write_seconds += entry["seconds"].get<double>();
-    manifest.append(entry);
-    if (f.json_summary) entries[i] = std::move(entry);
-    if (progress) {
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const size_t handled = written + failed;
-      const double left = seconds * static_cast<double>(requests.size() - handled) / static_cast<double>(handled);
-      std::fprintf(stderr, "\rtoho generate: %zu/%zu requests written, %.0f frames/s, %.0f s left   ", handled,
-                   requests.size(), static_cast<double>(frames) / std::max(seconds, 1e-9), left);
-      std::fflush(stderr);
-    }
-  };
+  const uint64_t chunk_frames =
+      f.chunk_frames.value_or(backend->kind() == BackendKind::cpu ? kCpuChunkFrames : kStreamChunkFrames);
+  RunOutputs run{.flags = f, .body = body, .model = model_info, .manifest = manifest, .formats = formats};
+  run.total = requests.size();
+  run.progress = log && ::isatty(STDERR_FILENO);
+  run.start = std::chrono::steady_clock::now();
+  run.entries.resize(f.json_summary ? requests.size() : 0);
   GenerateStats stats;
-  generator.generate(batch, options, &stats);
-  if (progress) std::fprintf(stderr, "\n");
+  {
+    // A write job holds a motion (about 1 MB at 191 frames): the queue holds two per writer.
+    WritePool writers(f.writers, 2 * size_t{f.writers});
+    GenerateOptions options;
+    options.temperature = f.temperature;
+    options.refine = f.refine;
+    // Windows of about four chunks: the Generator overlaps a chunk's device work with the last
+    // one's read back within a window.
+    const uint64_t window_frames = 4 * chunk_frames;
+    for (size_t first = 0; first < requests.size();) {
+      auto window = std::make_shared<Window>();
+      window->first = first;
+      uint64_t frames = 0, most = 1;
+      while (first < requests.size() && (window->requests.empty() || frames < window_frames)) {
+        window->requests.push_back(make_request(requests[first++]));
+        const GenerateRequest& q = window->requests.back().request;
+        const uint64_t request_frames = q.approach.tau.size() + q.manipulation.tau.size();
+        frames += request_frames;
+        most = std::max(most, request_frames);
+      }
+      for (auto& r : window->requests) window->batch.push_back(r.request);
+      options.max_chunk_requests = static_cast<uint32_t>(std::max<uint64_t>(1, chunk_frames / most));
+      options.on_motion = [&, window](size_t i, GeneratedMotion&& g) {
+        auto motion = std::make_shared<GeneratedMotion>(std::move(g));
+        writers.submit(
+            [&run, window, i, motion] { write_request(run, window->first + i, window->requests[i], *motion); });
+      };
+      GenerateStats window_stats;
+      generator.generate(window->batch, options, &window_stats);
+      stats.chunks += window_stats.chunks;
+    }
+    writers.finish();
+    run.write_wait_seconds = writers.waited_seconds();
+  }
+  if (run.progress) std::fprintf(stderr, "\n");
   // A run that wrote nothing leaves nothing: its manifest held only its failures, which were
   // printed (and are in the --json summary).
-  if (written == 0 && !manifest_existed) std::filesystem::remove(manifest.path());
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  summary["seconds"] = seconds;
-  summary["write_seconds"] = write_seconds;
-  for (auto& e : entries) summary["outputs"].push_back(std::move(e));
-  if (f.json_summary) std::cout << summary.dump(2) << "\n";
-  if (log) {
-    std::cout << "toho generate: " << written << " of " << requests.size() << " requests in " << seconds << " s\n";
+  if (run.written == 0 && !manifest_existed) std::filesystem::remove(manifest.path());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.start).count();
+  if (f.json_summary) {
+    nlohmann::json summary = {
+        {"model",
+         {{"name", model_info.name}, {"embedded", model_info.embedded}, {"provenance", model_info.provenance}}},
+        {"backend", backend->name()},
+        {"seconds", seconds},
+        {"write_seconds", run.write_seconds},
+        {"write_wait_seconds", run.write_wait_seconds},
+        {"writers", f.writers},
+        {"chunks", stats.chunks},
+        {"outputs", nlohmann::json::array()}};
+    if (f.resume) summary["skipped"] = skipped;
+    for (auto& e : run.entries) summary["outputs"].push_back(std::move(e));
+    std::cout << summary.dump(2) << "\n";
   }
-  return failed > 0 ? 1 : 0;
+  if (log) {
+    std::cout << "toho generate: " << run.written << " of " << requests.size() << " requests in " << seconds << " s\n";
+  }
+  return run.failed > 0 ? 1 : 0;
 }
 
 }  // namespace toho::cli

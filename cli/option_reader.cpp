@@ -1,5 +1,7 @@
 #include "cli/option_reader.hpp"
 
+#include <cmath>
+#include <sstream>
 #include <utility>
 
 #include "cli/commands.hpp"
@@ -44,6 +46,32 @@ void refuse_overwrite(const std::string& command, const std::filesystem::path& p
   if (!force && !path.empty() && std::filesystem::exists(path)) {
     throw UsageError(command + ": " + path.string() + " exists; pass --force to overwrite it");
   }
+}
+
+std::vector<float> parse_floats(const std::string& text, const std::string& flag, size_t min_count, size_t max_count) {
+  std::vector<float> values;
+  std::stringstream stream(text);
+  for (std::string item; std::getline(stream, item, ',');) {
+    size_t used = 0;
+    float v = 0;
+    try {
+      v = std::stof(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && item[used] == ' ') ++used;
+    if (item.empty() || used != item.size() || !std::isfinite(v)) {
+      throw UsageError(flag + ": '" + item + "' is not a number (in '" + text + "')");
+    }
+    values.push_back(v);
+  }
+  if (values.size() < min_count || values.size() > max_count) {
+    throw UsageError(flag + " takes " +
+                     (min_count == max_count ? std::to_string(min_count)
+                                             : std::to_string(min_count) + " to " + std::to_string(max_count)) +
+                     " comma-separated numbers, not '" + text + "'");
+  }
+  return values;
 }
 
 }  // namespace toho::cli

@@ -40,4 +40,7 @@ class OptionReader {
 // path (no such output asked for) passes.
 void refuse_overwrite(const std::string& command, const std::filesystem::path& path, bool force);
 
+// "x,y,z" and friends, as floats; throws UsageError naming the flag.
+std::vector<float> parse_floats(const std::string& text, const std::string& flag, size_t min_count, size_t max_count);
+
 }  // namespace toho::cli

@@ -11,8 +11,8 @@
 
 #include "cli/backend_choice.hpp"
 #include "cli/commands.hpp"
-#include "cli/generate_request.hpp"
 #include "cli/option_reader.hpp"
+#include "cli/request_set.hpp"
 #include "toho/toho.hpp"
 #include "weights_format/bounded_json.hpp"
 

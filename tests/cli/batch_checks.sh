@@ -26,6 +26,9 @@ run shards --shard 0/2
 run shards --shard 1/2
 OMP_NUM_THREADS=1 run one_thread
 TOHO_PADDING=$(head -c 3000 /dev/zero | tr '\0' x) run padded_env
+# Other writer counts and chunk sizes; the requests from standard input.
+run writers --writers 3 --chunk-frames 20
+"$toho" generate --backend "$backend" --requests - --frames 9,7 --quiet --out "$work/stdin" < "$work/requests.jsonl"
 # Each request alone, from the "request" its .json export echoes.
 mkdir -p "$work/alone"
 for json in "$work"/all/*.json; do
@@ -39,7 +42,7 @@ ls "$work/all" | grep -v manifest.jsonl > "$work/names"
   echo "unexpected outputs: $(tr '\n' ' ' < "$work/names")"
   exit 1
 }
-for way in shards one_thread padded_env alone; do
+for way in shards one_thread padded_env writers stdin alone; do
   while read -r file; do
     cmp "$work/all/$file" "$work/$way/$file" || { echo "$way/$file differs from the one-batch run"; exit 1; }
   done < "$work/names"
@@ -62,4 +65,12 @@ run resumed --resume > "$work/resume.log" 2>&1 || { cat "$work/resume.log"; exit
 while read -r file; do
   cmp "$work/all/$file" "$work/resumed/$file" || { echo "resumed/$file differs"; exit 1; }
 done < "$work/names"
+# A request from flags and the same request from keys: the same bytes (one reader for both).
+"$toho" generate --backend "$backend" --quiet --out "$work/flags" --betas 0.1,-0.3 --fps 29.97 \
+  --tau "speed:2@9;uniform:5" --object-pose 0.1,0.9,1.3,0,0.3,0 --seed 7 --object-scale 1.1
+printf '%s\n' '{"betas": [0.1, -0.3], "fps": 29.97, "approach_tau": "speed:2@9", "manipulation_tau": "uniform:5", "object_translation": [0.1, 0.9, 1.3], "object_rotation": [0, 0.3, 0], "seed": 7, "object_scale": 1.1}' > "$work/keys.jsonl"
+"$toho" generate --backend "$backend" --quiet --out "$work/keys" --requests "$work/keys.jsonl"
+for ext in glb npz json; do
+  cmp "$work/flags/request_0.$ext" "$work/keys/request_0.$ext" || { echo "flags and keys differ in request_0.$ext"; exit 1; }
+done
 echo "batch checks passed ($backend)"

@@ -97,7 +97,7 @@ assert "support" not in jsonl[0] and jsonl[0]["request"]["support"] == "none"
 assert "support" in jsonl[1] and jsonl[1]["request"]["support"] == "auto"
 PY
 if message=$("$toho" generate --support table 2>&1); then echo "accepted --support table"; exit 1; fi
-case $message in *"--support must be auto or none, not 'table'"*) ;; *) echo "unexpected message: $message"; exit 1 ;; esac
+case $message in *'--support must be "auto" or "none", not "table"'*) ;; *) echo "unexpected message: $message"; exit 1 ;; esac
 printf '{"support": "table"}\n' > "$work/bad_support.jsonl"
 if message=$("$toho" generate --backend cpu --requests "$work/bad_support.jsonl" --out "$work/bad" 2>&1); then exit 1; fi
 case $message in *"bad_support.jsonl:1: 'support' must be \"auto\" or \"none\""*) ;; *) echo "unexpected message: $message"; exit 1 ;; esac

@@ -1,0 +1,170 @@
+#include "cli/start_pose.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "weights_format/bounded_json.hpp"
+
+namespace toho::cli {
+namespace {
+
+using nlohmann::json;
+
+template <size_t N>
+void read_numbers(const json& value, const std::string& where, std::array<float, N>& out) {
+  if (!value.is_array() || value.size() != N) {
+    throw Error(where + " must be a list of " + std::to_string(N) + " numbers, not " + weights::json_excerpt(value));
+  }
+  for (size_t i = 0; i < N; ++i) {
+    if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
+      throw Error(where + "[" + std::to_string(i) + "] is not a finite number");
+    }
+    out[i] = value[i].get<float>();
+  }
+}
+
+std::vector<float> pose_6d_from_axis_angle(const std::vector<float>& axis_angle, const std::string& path) {
+  std::vector<float> pose_6d;
+  for (size_t joint = 0; joint < kBodyJoints; ++joint) {
+    const auto r6 = rot6d_from_rotation(
+        rotation_from_axis_angle({axis_angle[3 * joint], axis_angle[3 * joint + 1], axis_angle[3 * joint + 2]}));
+    for (size_t i = 0; i < 6; ++i) {
+      if (!std::isfinite(r6[i])) throw Error(path + ": the pose of joint " + std::to_string(joint) + " is not finite");
+      pose_6d.push_back(r6[i]);
+    }
+  }
+  return pose_6d;
+}
+
+StartPose read_npz_start_pose(const std::string& path) {
+  NpzReader npz = NpzReader::open(path);
+  if (!npz.contains("poses")) throw Error(path + ": no 'poses' array (AMASS: poses (N, 165) axis-angle)");
+  const NpyHeader h = npz.header("poses");
+  if (h.shape.size() != 2 || h.shape[0] == 0 || h.shape[1] != 165) {
+    throw Error(path + ": 'poses' has shape " + npy_shape_string(h.shape) + ", expected (N, 165)");
+  }
+  StartPose out;
+  // Frame 0 only: a motion of any length (or a zip bomb of one) costs one frame.
+  const auto poses = npy_to_float(npz.read_leading("poses", 1), path + ": 'poses'");
+  out.pose_6d = std::make_shared<const std::vector<float>>(
+      pose_6d_from_axis_angle(std::vector<float>(poses.begin(), poses.begin() + 165), path));
+  if (npz.contains("trans")) {
+    const NpyHeader t = npz.header("trans");
+    if (t.shape.size() != 2 || t.shape[0] == 0 || t.shape[1] != 3) {
+      throw Error(path + ": 'trans' has shape " + npy_shape_string(t.shape) + ", expected (N, 3)");
+    }
+    const auto trans = npy_to_float(npz.read_leading("trans", 1), path + ": 'trans'");
+    out.translation.emplace();
+    std::copy_n(trans.begin(), 3, out.translation->begin());
+  }
+  return out;
+}
+
+StartPose read_json_start_pose(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open the start pose file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const json j = weights::parse_bounded_json(text, path);
+  StartPose out;
+  if (j.contains("translation")) read_numbers(j["translation"], path + ": 'translation'", out.translation.emplace());
+  if (j.contains("pose_6d")) {
+    std::array<float, 6 * kBodyJoints> six{};
+    read_numbers(j["pose_6d"], path + ": 'pose_6d'", six);
+    out.pose_6d = std::make_shared<const std::vector<float>>(six.begin(), six.end());
+    return out;
+  }
+  if (!j.contains("pose_axis_angle")) throw Error(path + ": needs 'pose_axis_angle' (165 numbers) or 'pose_6d' (330)");
+  std::array<float, 3 * kBodyJoints> axis_angle{};
+  read_numbers(j["pose_axis_angle"], path + ": 'pose_axis_angle'", axis_angle);
+  out.pose_6d = std::make_shared<const std::vector<float>>(
+      pose_6d_from_axis_angle(std::vector<float>(axis_angle.begin(), axis_angle.end()), path));
+  return out;
+}
+
+bool ends_with(const std::string& text, std::string_view suffix) {
+  return text.size() > suffix.size() && text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+std::vector<float> start_pose_preset(const std::string& name) {
+  if (name != "stand" && name != "rest") {
+    throw UsageError("'" + name + "' is not a start pose preset (stand, rest) or a .npz or .json file");
+  }
+  const std::vector<float> rotations = preset_pose(name);
+  std::vector<float> pose_6d;
+  for (size_t j = 0; j < kBodyJoints; ++j) {
+    Matrix3 r;
+    std::copy_n(rotations.begin() + static_cast<std::ptrdiff_t>(9 * j), 9, r.begin());
+    const auto r6 = rot6d_from_rotation(r);
+    pose_6d.insert(pose_6d.end(), r6.begin(), r6.end());
+  }
+  return pose_6d;
+}
+
+const StartPose& StartPoses::get(const std::string& source) {
+  const auto known = loaded_.find(source);
+  if (known != loaded_.end()) return known->second;
+  StartPose pose;
+  if (ends_with(source, ".npz")) {
+    pose = read_npz_start_pose(source);
+  } else if (ends_with(source, ".json") || std::filesystem::is_regular_file(source)) {
+    pose = read_json_start_pose(source);
+  } else {
+    pose.pose_6d = std::make_shared<const std::vector<float>>(start_pose_preset(source));
+  }
+  return loaded_.emplace(source, std::move(pose)).first->second;
+}
+
+struct GroundContact::Impl {
+  std::unique_ptr<Backend> backend = make_cpu_backend();
+  BodyRig rig;
+  std::map<std::vector<float>, float> lowest;  // (betas, pose) -> the lowest vertex's y at transl 0
+  explicit Impl(const BodyModel& body) : rig(*backend, body) {}
+  Tensor upload(std::span<const float> values) {
+    Tensor t = backend->create_tensor(values.size());
+    backend->write(t, values);
+    return t;
+  }
+};
+
+GroundContact::GroundContact(const BodyModel& body) : body_(body) {}
+GroundContact::~GroundContact() = default;
+
+std::array<float, 3> GroundContact::translation(const std::array<float, kBodyShapes>& betas,
+                                                const std::vector<float>& pose_6d) {
+  if (pose_6d.size() != 6 * kBodyJoints) {
+    throw Error("the start pose has " + std::to_string(pose_6d.size()) + " values, expected " +
+                std::to_string(6 * kBodyJoints));
+  }
+  std::vector<float> key(betas.begin(), betas.end());
+  key.insert(key.end(), pose_6d.begin(), pose_6d.end());
+  if (!impl_) impl_ = std::make_unique<Impl>(body_);
+  const auto known = impl_->lowest.find(key);
+  if (known != impl_->lowest.end()) return {0.0f, -known->second, 0.0f};
+  Impl& d = *impl_;
+  const Tensor rot6d = d.upload(pose_6d);
+  Tensor rotations = d.backend->create_tensor(9 * kBodyJoints);
+  d.backend->rot6d_to_matrix({kBodyJoints}, {&rot6d, &rotations});
+  const BodyShapes shapes = d.rig.shape(d.upload(betas), 1, true);
+  const std::vector<FramePiece> pieces = {{0, 0, 1}};
+  const BodyFrames frames =
+      d.rig.pose(shapes, pieces, 1, rotations, d.upload(std::vector<float>(3, 0.0f)), {false, true});
+  std::vector<float> vertices(frames.mesh.size());
+  d.backend->read(frames.mesh, vertices);
+  float lowest = vertices.at(1);
+  for (size_t v = 1; v < vertices.size(); v += 3) {
+    if (!std::isfinite(vertices[v])) throw Error("the posed body is not finite (a degenerate 6D rotation?)");
+    lowest = std::min(lowest, vertices[v]);
+  }
+  // Whole-cache reset: the common files repeat a few shapes, and a file of distinct shapes
+  // gains nothing from any eviction order.
+  if (d.lowest.size() >= kCached) d.lowest.clear();
+  d.lowest.emplace(std::move(key), lowest);
+  return {0.0f, -lowest, 0.0f};
+}
+
+}  // namespace toho::cli

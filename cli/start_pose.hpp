@@ -1,0 +1,54 @@
+#pragma once
+// Where a request's human starts: its pose (a preset or a file) and, when none is given, the
+// translation that stands it on the ground.
+#include <array>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "toho/toho.hpp"
+
+namespace toho::cli {
+
+// A start pose preset ("stand", "rest"; include/toho/body_pose.hpp) as 55 x 6 (6D rows).
+// Throws UsageError naming the presets for another name.
+std::vector<float> start_pose_preset(const std::string& name);
+
+// A start pose and the translation its file gives (none for a preset or a file without one).
+struct StartPose {
+  std::shared_ptr<const std::vector<float>> pose_6d;  // 55 x 6
+  std::optional<std::array<float, 3>> translation;
+};
+
+// Start poses by source, each read once however many requests name it: a preset (stand,
+// rest), or a file: .npz (AMASS: poses (N,165) axis-angle and trans (N,3); frame 0) or .json
+// ({"pose_axis_angle": [165] | "pose_6d": [330], "translation": [3]}). Errors name the presets
+// or the file.
+class StartPoses {
+ public:
+  const StartPose& get(const std::string& source);
+
+ private:
+  std::map<std::string, StartPose> loaded_;
+};
+
+// The SMPL-X transl that stands `body` with `betas` in `pose_6d` (55 x 6) on the ground: x = z
+// = 0, y = -(the lowest vertex of the posed mesh at transl 0), as the procedural training data
+// places its bodies. The mesh is skinned by the cpu backend's BodyRig (FK, pose correctives,
+// LBS); the last kCached results are kept, so a file of varied shapes holds bounded memory.
+class GroundContact {
+ public:
+  explicit GroundContact(const BodyModel& body);
+  ~GroundContact();
+  std::array<float, 3> translation(const std::array<float, kBodyShapes>& betas, const std::vector<float>& pose_6d);
+
+ private:
+  static constexpr size_t kCached = 256;
+  struct Impl;
+  const BodyModel& body_;
+  std::unique_ptr<Impl> impl_;  // made on first use
+};
+
+}  // namespace toho::cli
