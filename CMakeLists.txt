@@ -85,7 +85,7 @@ add_subdirectory(runtime)
 
 add_executable(toho_cli cli/main.cpp cli/devices_command.cpp cli/selftest_command.cpp cli/weights_commands.cpp
   cli/device_json.cpp cli/body_command.cpp cli/object_command.cpp cli/generate_command.cpp
-  cli/generate_request.cpp cli/option_reader.cpp cli/upsample_command.cpp cli/backend_choice.cpp
+  cli/generate_request.cpp cli/start_pose_file.cpp cli/option_reader.cpp cli/upsample_command.cpp cli/backend_choice.cpp
   cli/run_manifest.cpp cli/out_folder_lock.cpp)
 set_target_properties(toho_cli PROPERTIES OUTPUT_NAME toho)
 target_include_directories(toho_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/start_pose_file.hpp"
 #include "runtime/math/shortest_number.hpp"
 #include "weights_format/bounded_json.hpp"
 
@@ -174,24 +175,10 @@ void load_start_pose(const std::string& spec, RequestDefaults& settings) {
   std::vector<float>& pose_6d = settings.start_pose;
   std::vector<float> axis_angle;
   if (ends_with(".npz")) {
-    NpzReader npz = NpzReader::open(path);
-    if (!npz.contains("poses")) throw Error(path + ": no 'poses' array (AMASS: poses (N, 165) axis-angle)");
-    const NpyHeader h = npz.header("poses");
-    if (h.shape.size() != 2 || h.shape[0] == 0 || h.shape[1] != 165) {
-      throw Error(path + ": 'poses' has shape " + npy_shape_string(h.shape) + ", expected (N, 165)");
-    }
-    // Frame 0 only: a motion of any length (or a zip bomb of one) costs one frame.
-    const auto poses = npy_to_float(npz.read_leading("poses", 1), path + ": 'poses'");
-    axis_angle.assign(poses.begin(), poses.begin() + 165);
-    if (npz.contains("trans")) {
-      const NpyHeader t = npz.header("trans");
-      if (t.shape.size() != 2 || t.shape[0] == 0 || t.shape[1] != 3) {
-        throw Error(path + ": 'trans' has shape " + npy_shape_string(t.shape) + ", expected (N, 3)");
-      }
-      const auto trans = npy_to_float(npz.read_leading("trans", 1), path + ": 'trans'");
-      settings.start_translation.emplace();
-      std::copy_n(trans.begin(), 3, settings.start_translation->begin());
-    }
+    StartPoseFile read = read_start_pose_npz(path, settings.start_up,
+                                             settings.start_body != nullptr ? *settings.start_body : procedural_body());
+    axis_angle = std::move(read.axis_angle);
+    settings.start_translation = read.translation;
   } else {
     std::ifstream in(path);
     if (!in) throw Error(path + ": cannot open the start pose file");

@@ -47,6 +47,10 @@ struct RequestDefaults {
   std::array<float, kBodyShapes> betas{};
   std::string start_pose_source = "stand";                     // a preset name or the file the pose came from
   std::vector<float> start_pose = start_pose_preset("stand");  // 55 x 6
+  // A .npz start pose's up axis (--start-up auto|y|z; cli/start_pose_file.hpp) and the body
+  // whose pelvis a z-up file's transl turns about (null: the procedural body).
+  std::string start_up = "auto";
+  const BodyModel* start_body = nullptr;
   // SMPL-X transl; none: x = z = 0 and y standing the posed body on the ground (its lowest
   // vertex at y = 0, for the request's body, betas and start pose; ground_translation).
   std::optional<std::array<float, 3>> start_translation;
@@ -96,9 +100,9 @@ void check_rotation_angle(const std::array<float, 3>& axis_angle, const std::str
 // "x,y,z" and friends; throws UsageError naming the flag.
 std::vector<float> parse_floats(const std::string& text, const std::string& flag, size_t min_count, size_t max_count);
 // A start pose: a preset (stand, rest), or a file: .npz (AMASS: poses (N,165) axis-angle and
-// trans (N,3); frame 0) or .json ({"pose_axis_angle": [165] | "pose_6d": [330], "translation":
-// [3]}). Sets the pose (55 x 6) and its source; the translation to the file's, or to none (on
-// the ground) for a preset or a file without one. Errors name the presets or the file.
+// trans (N,3); frame 0; z up turned to y up, read_start_pose_npz) or .json ({"pose_axis_angle": [165] | "pose_6d":
+// [330], "translation": [3]}). Sets the pose (55 x 6) and its source; the translation to the file's, or to none (on the
+// ground) for a preset or a file without one. Errors name the presets or the file.
 void load_start_pose(const std::string& spec, RequestDefaults& settings);
 
 // The SMPL-X transl that stands `body` with `betas` in `pose_6d` (55 x 6) on the ground: x = z

@@ -28,7 +28,8 @@ const char* const kUpsampleHelp =
     "                        frame and puts k - 1 between each pair; any other rate samples each\n"
     "                        segment's duration at F (round(duration * F) + 1 frames)\n"
     "  --tau SPEC[;SPEC]     the approach's [and manipulation's] τ schedule (see toho generate --help)\n"
-    "  --out FILE            .glb, .npz or .json, by its extension (repeat for several)\n"
+    "  --out FILE            .glb, .npz, .amass.npz (AMASS's conventions: z up, float64) or .json, by its\n"
+    "                        extension (repeat for several)\n"
     "  --model FILE          the model that made the motion (default: the embedded default model);\n"
     "                        checked against the file's source_model_fingerprint\n"
     "  --body FILE.npz       the SMPL-X body it was made with (default: the procedural body)\n"
@@ -205,7 +206,9 @@ int upsample_command(const std::vector<std::string>& args) {
     if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
     const std::string ext = out.extension().string();
     if (ext == ".glb") write_glb(out, input);
-    if (ext == ".npz") write_amass_npz(out, input, frame_rate);
+    const bool exact = out.stem().extension() == ".amass";
+    if (ext == ".npz" && exact) write_amass_exact_npz(out, input, frame_rate);
+    if (ext == ".npz" && !exact) write_amass_npz(out, input, frame_rate);
     if (ext == ".json") write_motion_json(out, input, frame_rate, request.dump());
     summary["files"].push_back(out.string());
     if (log) std::cout << "wrote " << out.string() << "\n";

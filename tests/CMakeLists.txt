@@ -68,6 +68,14 @@ add_test(NAME smplx.synthetic
     /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/tools/make_synthetic_smplx.py --version 1.0 --compression deflate --dtype f4 --out SMPLX_NEUTRAL_v10_f4.npz && \
     /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/tools/make_synthetic_smplx.py --version 1.1 --compression deflate --out SMPLX_NEUTRAL_v11_deflate.npz")
 set_tests_properties(smplx.synthetic PROPERTIES FIXTURES_SETUP synthetic_smplx)
+# The AMASS-exact export (docs/EXPORTS.md, "AMASS-exact .npz"): AMASS's keys and conventions,
+# SMPL-X's forward pass (numpy, in the test) on a SMPL-X-schema model against toho's joints,
+# and --start-pose reading the z-up file back (docs/USAGE.md, "Start poses").
+add_test(NAME export.amass_exact
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/export/check_amass_exact.py $<TARGET_FILE:toho_cli>
+    ${synthetic_smplx}/SMPLX_NEUTRAL_v10_stored.npz ${CMAKE_CURRENT_BINARY_DIR}/amass_exact)
+set_tests_properties(export.amass_exact PROPERTIES FIXTURES_REQUIRED synthetic_smplx
+  PASS_REGULAR_EXPRESSION "amass exact checks passed")
 target_compile_definitions(inbetween_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(decoder_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(weights_test PRIVATE nlohmann_json::nlohmann_json)
@@ -230,7 +238,7 @@ add_test(NAME cli.generate_keeps_existing_outputs
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli.generate_keeps_existing_outputs PROPERTIES PASS_REGULAR_EXPRESSION "request_0.glb exists; pass --force")
 add_test(NAME cli.generate_unknown_flag COMMAND ${cli} generate --frobnicate)
-set_tests_properties(cli.generate_unknown_flag PROPERTIES PASS_REGULAR_EXPRESSION "^toho: toho generate: unknown option '--frobnicate'")
+set_tests_properties(cli.generate_unknown_flag PROPERTIES PASS_REGULAR_EXPRESSION "^toho generate: unknown option '--frobnicate'")
 add_test(NAME cli.generate_bad_frames COMMAND ${cli} generate --frames 12,abc)
 set_tests_properties(cli.generate_bad_frames PROPERTIES PASS_REGULAR_EXPRESSION "--frames must be an integer")
 add_test(NAME cli.generate_bad_tau COMMAND ${cli} generate --tau "dense-start:20")

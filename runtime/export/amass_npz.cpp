@@ -1,5 +1,6 @@
 // The AMASS-style .npz export (write_amass_npz, docs/EXPORTS.md): the keys AMASS's SMPL-X
-// files and the Blender SMPL-X add-on read, then the object's motion and the frame timing.
+// files and the Blender SMPL-X add-on read, in toho's y-up frame and float32, then the up axis,
+// the object's motion and the frame timing. write_amass_exact_npz writes AMASS's conventions.
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -98,7 +99,9 @@ void write_amass_npz(const std::filesystem::path& path, const MotionExportInput&
   part("pose_eye", kEyeJoints);
   part("pose_hand", kHandJoints);
 
-  // TOHO's own keys: the object, the frame timing, the world joints and the foot contacts.
+  // TOHO's own keys: the up axis, the object, the frame timing, the world joints and the foot
+  // contacts. AMASS's files are z up and say nothing; this one is y up and says so.
+  npz.add_string("up_axis", "y");
   std::vector<float> object_orient;
   object_orient.reserve(n * 3);
   for (uint64_t f = 0; f < n; ++f) {

@@ -37,6 +37,7 @@ def main():
         "pose_jaw": ("<f4", (n, 3)),
         "pose_eye": ("<f4", (n, 6)),
         "pose_hand": ("<f4", (n, 90)),
+        "up_axis": ("<U", ()),
         "object_transl": ("<f4", (n, 3)),
         "object_orient": ("<f4", (n, 3)),
         "time": ("<f4", (n,)),
@@ -83,6 +84,8 @@ def main():
     if not problems:
         if str(value("surface_model_type")) != "smplx":
             problems.append(f"surface_model_type is {value('surface_model_type')!r}")
+        if str(value("up_axis")) != "y":
+            problems.append(f"up_axis is {value('up_axis')!r}, not 'y'")
         if str(value("gender")) not in ("neutral", "male", "female"):
             problems.append(f"gender is {value('gender')!r}")
         if args.object is not None and str(value("object_name")) != args.object:
