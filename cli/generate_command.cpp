@@ -18,6 +18,7 @@
 #include "cli/option_reader.hpp"
 #include "cli/out_folder_lock.hpp"
 #include "cli/run_manifest.hpp"
+#include "cli/start_pose_file.hpp"
 #include "runtime/export/refinement_json.hpp"
 #include "toho/motion_export.hpp"
 #include "toho/toho.hpp"
@@ -45,6 +46,8 @@ const char* const kGenerateHelp =
     "  --start-pose P|FILE   start pose: a preset, stand (default, arms down) or rest (T-pose), or a file:\n"
     "                        .npz (AMASS poses/trans, frame 0) or .json (pose_axis_angle or pose_6d, translation);\n"
     "                        without a translation the body stands on the ground (lowest vertex at y = 0)\n"
+    "  --start-up auto|y|z   a .npz start pose's up axis (default auto: its up_axis key, else frame 0's body);\n"
+    "                        a z-up file (AMASS) is turned to y up\n"
     "  --frames N[,M]        frames of the approach [and manipulation]\n"
     "  --fps F               frame rate for --frames, --duration and the exports (default 30)\n"
     "  --duration S[,T]      seconds of the approach [and manipulation] (default 3.15 each: the\n"
@@ -65,7 +68,8 @@ const char* const kGenerateHelp =
     "  --backend B           vulkan, cpu or auto (default: auto, a GPU if there is one, else cpu)\n"
     "  --device SELECTOR     Vulkan device index or name substring\n"
     "  --out DIR             output directory (default: toho-out)\n"
-    "  --format LIST         any of glb,npz,json (default: all three)\n"
+    "  --format LIST         any of glb,npz,json,amass (default: glb,npz,json); amass: NAME.amass.npz, the\n"
+    "                        motion as AMASS's SMPL-X files hold it (z up, float64, 16 betas; docs/EXPORTS.md)\n"
     "  --force               overwrite existing outputs\n"
     "  --name TEMPLATE       output names from {id}, {variation}, {task}, {seed} (default request_{id}, and\n"
     "                        _v{variation} with --variations)\n"
@@ -77,11 +81,14 @@ namespace {
 
 struct Flags {
   std::string model, body, gender, requests_file, backend = "auto", device, out = "toho-out", name_template;
-  bool glb = true, npz = true, json = true, force = false, quiet = false, json_summary = false, resume = false;
+  bool glb = true, npz = true, json = true, amass = false, force = false, quiet = false, json_summary = false,
+       resume = false;
   uint64_t shard = 0, shards = 1;  // --shard K/N: the requests whose id % N == K
   float temperature = 1.0f;
   bool refine = true;
   RequestDefaults defaults;
+  std::optional<std::string> start_pose;  // --start-pose, loaded once the body is known
+  std::vector<std::string> ignored;       // flags that do nothing here, each with why
 };
 
 uint64_t parse_count(const std::string& text, const std::string& flag, uint64_t max) {
@@ -139,11 +146,11 @@ Flags parse_flags(const std::vector<std::string>& args) {
       f.defaults.betas = {};
       std::copy(v.begin(), v.end(), f.defaults.betas.begin());
     } else if (r.is("--start-pose")) {
-      try {
-        load_start_pose(r.value(), f.defaults);
-      } catch (const UsageError& e) {
-        throw UsageError(flag + ": " + e.what());
-      }
+      f.start_pose = r.value();
+    } else if (r.is("--start-up")) {
+      f.defaults.start_up = r.value();
+      if (!is_start_up(f.defaults.start_up))
+        throw UsageError(flag + " must be auto, y or z, not '" + f.defaults.start_up + "'");
     } else if (r.is("--frames")) {
       frames = r.value();
     } else if (r.is("--fps")) {
@@ -176,7 +183,7 @@ Flags parse_flags(const std::vector<std::string>& args) {
     } else if (r.is("--out")) {
       f.out = r.value();
     } else if (r.is("--format")) {
-      f.glb = f.npz = f.json = false;
+      f.glb = f.npz = f.json = f.amass = false;
       std::stringstream stream(r.value());
       for (std::string item; std::getline(stream, item, ',');) {
         if (item == "glb")
@@ -185,8 +192,10 @@ Flags parse_flags(const std::vector<std::string>& args) {
           f.npz = true;
         else if (item == "json")
           f.json = true;
+        else if (item == "amass")
+          f.amass = true;
         else
-          throw UsageError(flag + ": unknown format '" + item + "' (glb, npz, json)");
+          throw UsageError(flag + ": unknown format '" + item + "' (glb, npz, json, amass)");
       }
     } else if (r.is("--name")) {
       f.name_template = r.value();
@@ -229,6 +238,18 @@ Flags parse_flags(const std::vector<std::string>& args) {
       segments[k]->duration = d;
     }
   }
+  // What the other flags make moot, said rather than dropped silently.
+  if (!f.gender.empty() && f.body.empty()) {
+    f.ignored.push_back("--gender " + f.gender +
+                        " is ignored: the procedural body (no --body) is neutral; --gender names a SMPL-X file's");
+  }
+  if (tau && frames) f.ignored.push_back("--frames is ignored: --tau gives the schedules");
+  if (!f.device.empty() && f.backend == "cpu") f.ignored.push_back("--device is ignored with --backend cpu");
+  const bool npz_start =
+      f.start_pose && f.start_pose->size() > 4 && f.start_pose->compare(f.start_pose->size() - 4, 4, ".npz") == 0;
+  if (f.defaults.start_up != "auto" && !npz_start && f.requests_file.empty()) {
+    f.ignored.push_back("--start-up is ignored: it applies to a .npz --start-pose");
+  }
   if (tau) {
     const auto [a, m] = split_two(*tau, ';');
     segments[0]->tau = a, segments[1]->tau = m;
@@ -239,7 +260,8 @@ Flags parse_flags(const std::vector<std::string>& args) {
 }  // namespace
 
 int generate_command(const std::vector<std::string>& args) {
-  const Flags f = parse_flags(args);
+  Flags f = parse_flags(args);
+  for (const auto& w : f.ignored) std::cerr << "toho generate: warning: " << w << "\n";
   // The model when --model is not given: compiled into the library, so the main job needs no file.
   const Model model = f.model.empty() ? load_default_model() : load_model(f.model);
   const MotionModelInfo model_info{f.model.empty() ? std::string(default_model_name()) : f.model, f.model.empty(),
@@ -254,6 +276,14 @@ int generate_command(const std::vector<std::string>& args) {
     if (!f.gender.empty()) loaded.gender = f.gender;
   }
   const BodyModel& body = f.body.empty() ? procedural_body() : loaded;
+  f.defaults.start_body = &body;  // a z-up start pose's transl turns about its pelvis
+  if (f.start_pose) {
+    try {
+      load_start_pose(*f.start_pose, f.defaults);
+    } catch (const UsageError& e) {
+      throw UsageError("toho generate: --start-pose: " + std::string(e.what()));
+    }
+  }
   const uint64_t max_requests = kMaxRequestsPerRun * f.shards;
   std::vector<CliRequest> all = build_requests(f.defaults, f.requests_file, model.manifest, body, max_requests);
   if (!f.name_template.empty()) apply_name_template(f.name_template, all);
@@ -264,6 +294,7 @@ int generate_command(const std::vector<std::string>& args) {
   if (f.glb) formats.push_back("glb");
   if (f.npz) formats.push_back("npz");
   if (f.json) formats.push_back("json");
+  if (f.amass) formats.push_back("amass.npz");
   std::filesystem::create_directories(f.out);
   const OutFolderLock lock(f.out, f.shard, f.shards);
   const bool manifest_existed = std::filesystem::exists(std::filesystem::path(f.out) / "manifest.jsonl");
@@ -338,6 +369,7 @@ int generate_command(const std::vector<std::string>& args) {
         const auto path = std::filesystem::path(f.out) / (r.name + "." + ext);
         if (ext == "glb") write_glb(path, input);
         if (ext == "npz") write_amass_npz(path, input, r.fps);
+        if (ext == "amass.npz") write_amass_exact_npz(path, input, r.fps);
         if (ext == "json") write_motion_json(path, input, r.fps, r.understood);
         paths.push_back(path);
         entry["files"].push_back(path.string());

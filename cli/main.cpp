@@ -22,7 +22,7 @@ constexpr const char* kHelp =
     "  body       describe a body model; write its skinned mesh (--obj) or the model (--npz)\n"
     "  object     describe an object; write its mesh and surface points (--npz)\n"
     "\n"
-    "  toho <command> --help   help for one command\n"
+    "  toho <command> --help   help for one command (or toho help <command>)\n"
     "  toho --version          print the version\n"
     "\n"
     "environment: TOHO_DEVICE (device index or name substring), TOHO_VALIDATION=1 (Vulkan validation)\n";
@@ -32,6 +32,36 @@ bool wants_help(const std::vector<std::string>& args) {
     if (a == "--help" || a == "-h") return true;
   }
   return false;
+}
+
+struct Command {
+  const char* name;
+  const char* help;
+  int (*run)(const std::vector<std::string>&);
+};
+
+const Command* find_command(const std::string& name) {
+  using namespace toho::cli;
+  static const Command commands[] = {
+      {"devices", kDevicesHelp, devices_command},
+      {"selftest", kSelftestHelp, selftest_command},
+      {"init-weights", kInitWeightsHelp, init_weights_command},
+      {"info", kInfoHelp, info_command},
+      {"generate", kGenerateHelp, generate_command},
+      {"upsample", kUpsampleHelp, upsample_command},
+      {"body", kBodyHelp, body_command},
+      {"object", kObjectHelp, object_command},
+  };
+  for (const auto& c : commands) {
+    if (name == c.name) return &c;
+  }
+  return nullptr;
+}
+
+// One prefix per message: a command's own ("toho generate: ...") or, when it has none, "toho: ".
+std::string prefixed(const std::string& what, const char* kind) {
+  if (what.rfind("toho ", 0) == 0 || what.rfind("toho:", 0) == 0) return what;
+  return std::string("toho: ") + kind + what;
 }
 
 }  // namespace
@@ -46,52 +76,33 @@ int main(int argc, char** argv) {
   const std::string command = all[0];
   const std::vector<std::string> args(all.begin() + 1, all.end());
   try {
-    if (command == "--help" || command == "-h" || command == "help") {
+    if (command == "--help" || command == "-h" || (command == "help" && args.empty())) {
       std::cout << kHelp;
+      return 0;
+    }
+    if (command == "help") {  // toho help COMMAND: that command's help
+      const Command* c = find_command(args[0]);
+      if (c == nullptr || args.size() > 1) {
+        throw UsageError("help takes one command name, not '" + args[0] + "'" + (args.size() > 1 ? " ..." : "") +
+                         " (see toho --help)");
+      }
+      std::cout << c->help;
       return 0;
     }
     if (command == "--version") {
       std::cout << "toho " << toho::version() << "\n";
       return 0;
     }
-    if (command == "devices") {
-      if (wants_help(args)) return std::cout << kDevicesHelp, 0;
-      return devices_command(args);
-    }
-    if (command == "selftest") {
-      if (wants_help(args)) return std::cout << kSelftestHelp, 0;
-      return selftest_command(args);
-    }
-    if (command == "init-weights") {
-      if (wants_help(args)) return std::cout << kInitWeightsHelp, 0;
-      return init_weights_command(args);
-    }
-    if (command == "info") {
-      if (wants_help(args)) return std::cout << kInfoHelp, 0;
-      return info_command(args);
-    }
-    if (command == "generate") {
-      if (wants_help(args)) return std::cout << kGenerateHelp, 0;
-      return generate_command(args);
-    }
-    if (command == "upsample") {
-      if (wants_help(args)) return std::cout << kUpsampleHelp, 0;
-      return upsample_command(args);
-    }
-    if (command == "body") {
-      if (wants_help(args)) return std::cout << kBodyHelp, 0;
-      return body_command(args);
-    }
-    if (command == "object") {
-      if (wants_help(args)) return std::cout << kObjectHelp, 0;
-      return object_command(args);
+    if (const Command* c = find_command(command)) {
+      if (wants_help(args)) return std::cout << c->help, 0;
+      return c->run(args);
     }
     throw UsageError("unknown command '" + command + "' (see toho --help)");
   } catch (const UsageError& e) {
-    std::cerr << "toho: " << e.what() << "\n";
+    std::cerr << prefixed(e.what(), "") << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "toho: error: " << e.what() << "\n";
+    std::cerr << prefixed(e.what(), "error: ") << "\n";
     return 1;
   }
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 
 #include "toho/error.hpp"
@@ -149,6 +150,13 @@ void NpzWriter::commit() {
   const std::string file = path_.string();
   if (committed_) throw Error(file + ": the archive is already committed");
   if (members_.empty()) throw Error(file + ": no arrays to write (an empty archive is not a valid .npz here)");
+  // libzip names a missing folder only as a temporary file it could not create.
+  const std::filesystem::path folder = path_.parent_path();
+  std::error_code status;
+  if (!folder.empty() && !std::filesystem::is_directory(folder, status)) {
+    throw Error(file + ": cannot write it: the folder '" + folder.string() + "' does not exist (mkdir -p " +
+                folder.string() + ")");
+  }
   // libzip itself writes to its own temporary beside `temporary` and renames it into place.
   const std::filesystem::path temporary = path_.string() + ".tmp." + std::to_string(::getpid());
   const std::string temp = temporary.string();
