@@ -239,6 +239,18 @@ add_test(NAME cli.generate_keeps_existing_outputs
 set_tests_properties(cli.generate_keeps_existing_outputs PROPERTIES PASS_REGULAR_EXPRESSION "request_0.glb exists; pass --force")
 add_test(NAME cli.generate_unknown_flag COMMAND ${cli} generate --frobnicate)
 set_tests_properties(cli.generate_unknown_flag PROPERTIES PASS_REGULAR_EXPRESSION "^toho generate: unknown option '--frobnicate'")
+# `toho help COMMAND` is that command's help; a flag that does nothing is warned about.
+add_test(NAME cli.help_command COMMAND ${cli} help generate)
+set_tests_properties(cli.help_command PROPERTIES PASS_REGULAR_EXPRESSION "^usage: toho generate")
+add_test(NAME cli.generate_ignored_flag COMMAND sh -c "rm -rf ignored_flag && ${cli} generate --backend cpu --gender female --frames 3 --format json --quiet --out ignored_flag 2>&1")
+set_tests_properties(cli.generate_ignored_flag PROPERTIES PASS_REGULAR_EXPRESSION "toho generate: warning: --gender female is ignored: the procedural body")
+# Every command block in README.md and docs/*.md that runs build/toho, run in order with the
+# files it names (tests/docs/run_doc_commands.py): each must exit 0.
+add_test(NAME docs.commands
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/docs/run_doc_commands.py ${cli} ${PROJECT_SOURCE_DIR}
+    ${synthetic_smplx}/SMPLX_NEUTRAL_v10_stored.npz ${CMAKE_CURRENT_BINARY_DIR}/doc_commands)
+set_tests_properties(docs.commands PROPERTIES FIXTURES_REQUIRED synthetic_smplx
+  PASS_REGULAR_EXPRESSION "doc commands passed" TIMEOUT 600)
 add_test(NAME cli.generate_bad_frames COMMAND ${cli} generate --frames 12,abc)
 set_tests_properties(cli.generate_bad_frames PROPERTIES PASS_REGULAR_EXPRESSION "--frames must be an integer")
 add_test(NAME cli.generate_bad_tau COMMAND ${cli} generate --tau "dense-start:20")
