@@ -20,6 +20,7 @@
 #include "cli/request_fields.hpp"
 #include "cli/request_set.hpp"
 #include "cli/run_manifest.hpp"
+#include "cli/start_pose.hpp"
 #include "cli/write_pool.hpp"
 #include "runtime/export/refinement_json.hpp"
 #include "toho/motion_export.hpp"
@@ -50,7 +51,8 @@ std::string generate_help() {
          "  --backend B             vulkan, cpu or auto (default: auto, a GPU if there is one, else cpu)\n"
          "  --device SELECTOR       Vulkan device index or name substring\n"
          "  --out DIR               output directory (default: toho-out)\n"
-         "  --format LIST           any of glb,npz,json (default: all three)\n"
+         "  --format LIST           any of glb,npz,json,amass (default: glb,npz,json); amass: NAME.amass.npz, the\n"
+         "                          motion as AMASS's SMPL-X files hold it (z up, float64, 16 betas; docs/EXPORTS.md)\n"
          "  --force                 overwrite existing outputs\n"
          "  --name TEMPLATE         output names from {id}, {variation}, {task}, {seed} (default request_{id}, and\n"
          "                          _v{variation} with variations)\n"
@@ -82,14 +84,15 @@ namespace {
 
 struct Flags {
   std::string model, body, gender, requests_file, backend = "auto", device, out = "toho-out", name_template;
-  bool glb = true, npz = true, json = true, force = false, quiet = false, json_summary = false, resume = false;
+  bool glb = true, npz = true, json = true, amass = false, force = false, quiet = false, json_summary = false,
+       resume = false;
   uint64_t shard = 0, shards = 1;  // --shard K/N: the requests whose id % N == K
   float temperature = 1.0f;
   bool refine = true;
   unsigned writers = WritePool::default_threads();
   std::optional<uint64_t> chunk_frames;  // none: by backend (kCpuChunkFrames, kStreamChunkFrames)
-  StartPoses poses;                      // every start pose read, by source
-  RequestSpec defaults;                  // the request flags over RequestSpec's defaults: what each line starts from
+  RequestFlags request;                  // applied over RequestSpec's defaults once the body is known
+  std::vector<std::string> ignored;      // flags that do nothing here, each with why
 };
 
 // The cpu backend gains little from batches larger than this (a few percent), and memory holds
@@ -112,12 +115,18 @@ std::pair<std::string, std::string> split_two(const std::string& text, char sepa
 
 Flags parse_flags(const std::vector<std::string>& args) {
   Flags f;
-  RequestFlags request;
+  bool frames = false, tau = false, start_up = false;
+  std::string start_pose;
   OptionReader r("toho generate", args, " (see toho generate --help)");
   while (r.next()) {
     const std::string flag = "toho generate: " + r.arg();
     if (const RequestField* field = request_field_for_flag(r.arg())) {
-      request.take(*field, r.value(), "toho generate");
+      const std::string& text = r.value();
+      f.request.take(*field, text, "toho generate");
+      frames = frames || r.is("--frames");
+      tau = tau || r.is("--tau");
+      start_up = start_up || r.is("--start-up");
+      if (r.is("--start-pose")) start_pose = text;
     } else if (r.is("--model")) {
       f.model = r.value();
     } else if (r.is("--body")) {
@@ -147,7 +156,7 @@ Flags parse_flags(const std::vector<std::string>& args) {
     } else if (r.is("--out")) {
       f.out = r.value();
     } else if (r.is("--format")) {
-      f.glb = f.npz = f.json = false;
+      f.glb = f.npz = f.json = f.amass = false;
       std::stringstream stream(r.value());
       for (std::string item; std::getline(stream, item, ',');) {
         if (item == "glb")
@@ -156,8 +165,10 @@ Flags parse_flags(const std::vector<std::string>& args) {
           f.npz = true;
         else if (item == "json")
           f.json = true;
+        else if (item == "amass")
+          f.amass = true;
         else
-          throw UsageError(flag + ": unknown format '" + item + "' (glb, npz, json)");
+          throw UsageError(flag + ": unknown format '" + item + "' (glb, npz, json, amass)");
       }
     } else if (r.is("--name")) {
       f.name_template = r.value();
@@ -185,7 +196,16 @@ Flags parse_flags(const std::vector<std::string>& args) {
       r.unknown();
     }
   }
-  request.apply(f.defaults, f.poses);
+  // What the other flags make moot, said rather than dropped silently.
+  if (!f.gender.empty() && f.body.empty()) {
+    f.ignored.push_back("--gender " + f.gender +
+                        " is ignored: the procedural body (no --body) is neutral; --gender names a SMPL-X file's");
+  }
+  if (frames && tau) f.ignored.push_back("--frames is ignored: --tau gives the schedules");
+  if (!f.device.empty() && f.backend == "cpu") f.ignored.push_back("--device is ignored with --backend cpu");
+  if (start_up && !is_npz_start_pose(start_pose) && f.requests_file.empty()) {
+    f.ignored.push_back("--start-up is ignored: it applies to a .npz --start-pose");
+  }
   return f;
 }
 
@@ -228,6 +248,7 @@ void write_request(RunOutputs& run, size_t index, const CliRequest& r, const Gen
       const auto path = std::filesystem::path(f.out) / (r.name + "." + ext);
       if (ext == "glb") write_glb(path, input);
       if (ext == "npz") write_amass_npz(path, input, r.fps);
+      if (ext == "amass.npz") write_amass_exact_npz(path, input, r.fps);
       if (ext == "json") write_motion_json(path, input, r.fps, r.understood);
       paths.push_back(path);
       entry["files"].push_back(path.string());
@@ -283,24 +304,29 @@ struct Window {
 }  // namespace
 
 int generate_command(const std::vector<std::string>& args) {
-  Flags f = parse_flags(args);
+  const Flags f = parse_flags(args);
+  for (const auto& w : f.ignored) std::cerr << "toho generate: warning: " << w << "\n";
   // The model when --model is not given: compiled into the library, so the main job needs no file.
   const Model model = f.model.empty() ? load_default_model() : load_model(f.model);
   const MotionModelInfo model_info{f.model.empty() ? std::string(default_model_name()) : f.model, f.model.empty(),
                                    model.manifest.provenance, model_fingerprint(model)};
-  if (!f.quiet && !f.json_summary) {
-    std::cerr << "toho generate: model: " << (f.model.empty() ? "the embedded default model " : "") << model_info.name
-              << " (" << model.manifest.provenance << ")\n";
-  }
   BodyModel loaded;
   if (!f.body.empty()) {
     loaded = load_smplx(f.body);
     if (!f.gender.empty()) loaded.gender = f.gender;
   }
   const BodyModel& body = f.body.empty() ? procedural_body() : loaded;
+  // The request flags over the defaults, then the lines over them: a z-up start pose is turned
+  // about the body's pelvis, so the body comes first.
+  StartPoses poses(body);
+  RequestSpec defaults;
+  f.request.apply(defaults, poses);
   const uint64_t max_requests = kMaxRequestsPerRun * f.shards;
-  std::vector<RequestEntry> all =
-      read_requests(f.defaults, f.requests_file, model.manifest, body, max_requests, f.poses);
+  std::vector<RequestEntry> all = read_requests(defaults, f.requests_file, model.manifest, body, max_requests, poses);
+  if (!f.quiet && !f.json_summary) {
+    std::cerr << "toho generate: model: " << (f.model.empty() ? "the embedded default model " : "") << model_info.name
+              << " (" << model.manifest.provenance << ")\n";
+  }
   if (!f.name_template.empty()) apply_name_template(f.name_template, all);
   check_unique_names(all);
 
@@ -309,6 +335,7 @@ int generate_command(const std::vector<std::string>& args) {
   if (f.glb) formats.push_back("glb");
   if (f.npz) formats.push_back("npz");
   if (f.json) formats.push_back("json");
+  if (f.amass) formats.push_back("amass.npz");
   std::filesystem::create_directories(f.out);
   const OutFolderLock lock(f.out, f.shard, f.shards);
   const bool manifest_existed = std::filesystem::exists(std::filesystem::path(f.out) / "manifest.jsonl");

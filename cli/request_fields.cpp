@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/start_pose_file.hpp"
 #include "runtime/math/shortest_number.hpp"
 #include "weights_format/bounded_json.hpp"
 
@@ -81,16 +82,28 @@ void read_betas(const json& v, RequestSpec& s, const std::string& at, StartPoses
   s.betas = {};
   floats_of(v, at, s.betas, 0);
 }
-void read_start_pose(const json& v, RequestSpec& s, const std::string& at, StartPoses& poses) {
-  const std::string source = text_of(v, at);
+// Loads `source` at the spec's up axis: the pose, and the file's translation (none for a
+// preset or a file without one: standing on the ground).
+void load_start_pose(const std::string& source, RequestSpec& s, const std::string& at, StartPoses& poses) {
   try {
-    const StartPose& pose = poses.get(source);
+    const StartPose& pose = poses.get(source, s.start_up);
     s.start_pose_source = source;
     s.start_pose = pose.pose_6d;
     s.start_translation = pose.translation;
   } catch (const UsageError& e) {
     throw UsageError(at + ": " + e.what());
   }
+}
+void read_start_pose(const json& v, RequestSpec& s, const std::string& at, StartPoses& poses) {
+  load_start_pose(text_of(v, at), s, at, poses);
+}
+// Before start_pose in the table: a pose named with it is read at this axis; one named earlier
+// (by a flag, for a line) is read again at it.
+void read_start_up(const json& v, RequestSpec& s, const std::string& at, StartPoses& poses) {
+  const std::string up = v.is_string() ? v.get<std::string>() : "";
+  if (!is_start_up(up)) throw UsageError(at + " must be \"auto\", \"y\" or \"z\", not " + weights::json_excerpt(v));
+  s.start_up = up;
+  if (s.start_pose && is_npz_start_pose(s.start_pose_source)) load_start_pose(s.start_pose_source, s, at, poses);
 }
 void read_start_translation(const json& v, RequestSpec& s, const std::string& at, StartPoses&) {
   floats_of(v, at, s.start_translation.emplace());
@@ -240,6 +253,7 @@ json echo_object_rotation(const RequestSpec& s, const ResolvedRequest&) { return
 json echo_support(const RequestSpec& s, const ResolvedRequest&) { return s.support ? "auto" : "none"; }
 json echo_betas(const RequestSpec& s, const ResolvedRequest&) { return floats_echo(s.betas); }
 json echo_start_pose(const RequestSpec& s, const ResolvedRequest&) { return s.start_pose_source; }
+json echo_start_up(const RequestSpec& s, const ResolvedRequest&) { return s.start_up; }
 json echo_start_translation(const RequestSpec&, const ResolvedRequest& r) { return floats_echo(r.start_translation); }
 json echo_seed(const RequestSpec& s, const ResolvedRequest&) { return s.seed; }
 json echo_variations(const RequestSpec& s, const ResolvedRequest&) { return s.variations; }
@@ -251,8 +265,8 @@ json echo_approach_duration(const RequestSpec&, const ResolvedRequest& r) { retu
 json echo_manipulation_duration(const RequestSpec&, const ResolvedRequest& r) { return r.manipulation->seconds; }
 
 // The table. Its order is the order keys apply in: frames before the τ specs (a τ spec wins over
-// frames from the same source), start_pose before start_translation (a pose file's own
-// translation gives way to a given one).
+// frames from the same source), start_up before start_pose (read at the axis) before start_translation (a pose file's
+// own translation gives way to a given one).
 const RequestField kFields[] = {
     {"id", nullptr, "N", "N",
      "the request's identity, in [0, 2^32); latents are keyed by seed, id and variation "
@@ -277,6 +291,10 @@ const RequestField kFields[] = {
      read_support, flag_text, echo_support},
     {"betas", "--betas", "B0,B1,...", "[B0, B1, ...]", "up to 10 shape coefficients", read_betas, flag_numbers,
      echo_betas},
+    {"start_up", "--start-up", "auto|y|z", "\"auto\" | \"y\" | \"z\"",
+     "a .npz start pose's up axis (default auto: its up_axis key, else frame 0's body); a z-up file (AMASS) is "
+     "turned to y up",
+     read_start_up, flag_text, echo_start_up},
     {"start_pose", "--start-pose", "P|FILE", "\"P\" | \"FILE\"",
      "a preset, stand (default) or rest, or a file: .npz (AMASS poses/trans, frame 0) or .json (pose_axis_angle or "
      "pose_6d, translation)",

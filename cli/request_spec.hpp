@@ -27,6 +27,7 @@ struct RequestSpec {
   // A preset name or the file the pose came from; the pose itself (55 x 6, 6D rows), shared by
   // every request that names the same source.
   std::string start_pose_source = "stand";
+  std::string start_up = "auto";  // a .npz start pose's up axis: auto, y or z (cli/start_pose_file.hpp)
   std::shared_ptr<const std::vector<float>> start_pose;
   // SMPL-X transl; none: x = z = 0 and y standing the posed body on the ground (its lowest
   // vertex at y = 0, for the request's body, betas and start pose; GroundContact).

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/start_pose_file.hpp"
 #include "weights_format/bounded_json.hpp"
 
 namespace toho::cli {
@@ -37,30 +38,6 @@ std::vector<float> pose_6d_from_axis_angle(const std::vector<float>& axis_angle,
     }
   }
   return pose_6d;
-}
-
-StartPose read_npz_start_pose(const std::string& path) {
-  NpzReader npz = NpzReader::open(path);
-  if (!npz.contains("poses")) throw Error(path + ": no 'poses' array (AMASS: poses (N, 165) axis-angle)");
-  const NpyHeader h = npz.header("poses");
-  if (h.shape.size() != 2 || h.shape[0] == 0 || h.shape[1] != 165) {
-    throw Error(path + ": 'poses' has shape " + npy_shape_string(h.shape) + ", expected (N, 165)");
-  }
-  StartPose out;
-  // Frame 0 only: a motion of any length (or a zip bomb of one) costs one frame.
-  const auto poses = npy_to_float(npz.read_leading("poses", 1), path + ": 'poses'");
-  out.pose_6d = std::make_shared<const std::vector<float>>(
-      pose_6d_from_axis_angle(std::vector<float>(poses.begin(), poses.begin() + 165), path));
-  if (npz.contains("trans")) {
-    const NpyHeader t = npz.header("trans");
-    if (t.shape.size() != 2 || t.shape[0] == 0 || t.shape[1] != 3) {
-      throw Error(path + ": 'trans' has shape " + npy_shape_string(t.shape) + ", expected (N, 3)");
-    }
-    const auto trans = npy_to_float(npz.read_leading("trans", 1), path + ": 'trans'");
-    out.translation.emplace();
-    std::copy_n(trans.begin(), 3, out.translation->begin());
-  }
-  return out;
 }
 
 StartPose read_json_start_pose(const std::string& path) {
@@ -105,18 +82,22 @@ std::vector<float> start_pose_preset(const std::string& name) {
   return pose_6d;
 }
 
-const StartPose& StartPoses::get(const std::string& source) {
-  const auto known = loaded_.find(source);
+bool is_npz_start_pose(const std::string& source) { return ends_with(source, ".npz"); }
+
+const StartPose& StartPoses::get(const std::string& source, const std::string& up) {
+  const auto known = loaded_.find({source, up});
   if (known != loaded_.end()) return known->second;
   StartPose pose;
-  if (ends_with(source, ".npz")) {
-    pose = read_npz_start_pose(source);
+  if (is_npz_start_pose(source)) {
+    StartPoseFile file = read_start_pose_npz(source, up, body_);
+    pose.pose_6d = std::make_shared<const std::vector<float>>(pose_6d_from_axis_angle(file.axis_angle, source));
+    pose.translation = file.translation;
   } else if (ends_with(source, ".json") || std::filesystem::is_regular_file(source)) {
     pose = read_json_start_pose(source);
   } else {
     pose.pose_6d = std::make_shared<const std::vector<float>>(start_pose_preset(source));
   }
-  return loaded_.emplace(source, std::move(pose)).first->second;
+  return loaded_.emplace(std::pair{source, up}, std::move(pose)).first->second;
 }
 
 struct GroundContact::Impl {

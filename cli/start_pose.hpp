@@ -23,16 +23,22 @@ struct StartPose {
 };
 
 // Start poses by source, each read once however many requests name it: a preset (stand,
-// rest), or a file: .npz (AMASS: poses (N,165) axis-angle and trans (N,3); frame 0) or .json
-// ({"pose_axis_angle": [165] | "pose_6d": [330], "translation": [3]}). Errors name the presets
-// or the file.
+// rest), or a file: .npz (AMASS: poses (N,165) axis-angle and trans (N,3); frame 0; its up
+// axis found or told by `up`, auto|y|z, and a z-up file turned to y up about `body`'s pelvis:
+// cli/start_pose_file.hpp) or .json, y up ({"pose_axis_angle": [165] | "pose_6d": [330],
+// "translation": [3]}). Errors name the presets or the file.
 class StartPoses {
  public:
-  const StartPose& get(const std::string& source);
+  explicit StartPoses(const BodyModel& body) : body_(body) {}
+  const StartPose& get(const std::string& source, const std::string& up = "auto");
 
  private:
-  std::map<std::string, StartPose> loaded_;
+  const BodyModel& body_;
+  std::map<std::pair<std::string, std::string>, StartPose> loaded_;
 };
+
+// True for a source StartPoses reads as a .npz file (the one kind --start-up applies to).
+bool is_npz_start_pose(const std::string& source);
 
 // The SMPL-X transl that stands `body` with `betas` in `pose_6d` (55 x 6) on the ground: x = z
 // = 0, y = -(the lowest vertex of the posed mesh at transl 0), as the procedural training data

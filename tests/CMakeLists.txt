@@ -68,6 +68,14 @@ add_test(NAME smplx.synthetic
     /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/tools/make_synthetic_smplx.py --version 1.0 --compression deflate --dtype f4 --out SMPLX_NEUTRAL_v10_f4.npz && \
     /usr/bin/python3 ${PROJECT_SOURCE_DIR}/python/tools/make_synthetic_smplx.py --version 1.1 --compression deflate --out SMPLX_NEUTRAL_v11_deflate.npz")
 set_tests_properties(smplx.synthetic PROPERTIES FIXTURES_SETUP synthetic_smplx)
+# The AMASS-exact export (docs/EXPORTS.md, "AMASS-exact .npz"): AMASS's keys and conventions,
+# SMPL-X's forward pass (numpy, in the test) on a SMPL-X-schema model against toho's joints,
+# and --start-pose reading the z-up file back (docs/USAGE.md, "Start poses").
+add_test(NAME export.amass_exact
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/export/check_amass_exact.py $<TARGET_FILE:toho_cli>
+    ${synthetic_smplx}/SMPLX_NEUTRAL_v10_stored.npz ${CMAKE_CURRENT_BINARY_DIR}/amass_exact)
+set_tests_properties(export.amass_exact PROPERTIES FIXTURES_REQUIRED synthetic_smplx
+  PASS_REGULAR_EXPRESSION "amass exact checks passed")
 target_compile_definitions(inbetween_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(decoder_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(weights_test PRIVATE nlohmann_json::nlohmann_json)
@@ -230,7 +238,19 @@ add_test(NAME cli.generate_keeps_existing_outputs
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(cli.generate_keeps_existing_outputs PROPERTIES PASS_REGULAR_EXPRESSION "request_0.glb exists; pass --force")
 add_test(NAME cli.generate_unknown_flag COMMAND ${cli} generate --frobnicate)
-set_tests_properties(cli.generate_unknown_flag PROPERTIES PASS_REGULAR_EXPRESSION "^toho: toho generate: unknown option '--frobnicate'")
+set_tests_properties(cli.generate_unknown_flag PROPERTIES PASS_REGULAR_EXPRESSION "^toho generate: unknown option '--frobnicate'")
+# `toho help COMMAND` is that command's help; a flag that does nothing is warned about.
+add_test(NAME cli.help_command COMMAND ${cli} help generate)
+set_tests_properties(cli.help_command PROPERTIES PASS_REGULAR_EXPRESSION "^usage: toho generate")
+add_test(NAME cli.generate_ignored_flag COMMAND sh -c "rm -rf ignored_flag && ${cli} generate --backend cpu --gender female --frames 3 --format json --quiet --out ignored_flag 2>&1")
+set_tests_properties(cli.generate_ignored_flag PROPERTIES PASS_REGULAR_EXPRESSION "toho generate: warning: --gender female is ignored: the procedural body")
+# Every command block in README.md and docs/*.md that runs build/toho, run in order with the
+# files it names (tests/docs/run_doc_commands.py): each must exit 0.
+add_test(NAME docs.commands
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/docs/run_doc_commands.py ${cli} ${PROJECT_SOURCE_DIR}
+    ${synthetic_smplx}/SMPLX_NEUTRAL_v10_stored.npz ${CMAKE_CURRENT_BINARY_DIR}/doc_commands)
+set_tests_properties(docs.commands PROPERTIES FIXTURES_REQUIRED synthetic_smplx
+  PASS_REGULAR_EXPRESSION "doc commands passed" TIMEOUT 600)
 add_test(NAME cli.generate_bad_frames COMMAND ${cli} generate --frames 12,abc)
 set_tests_properties(cli.generate_bad_frames PROPERTIES PASS_REGULAR_EXPRESSION "--frames must be an integer")
 add_test(NAME cli.generate_bad_tau COMMAND ${cli} generate --tau "dense-start:20")
