@@ -17,6 +17,13 @@ option(TOHO_NATIVE "Compile for this machine's instruction set (-march=native)" 
 option(TOHO_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(TOHO_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(TOHO_INSTALL "Install the library, headers, CLI and CMake package" ${PROJECT_IS_TOP_LEVEL})
+# `import toho` (python/bindings, docs/PYTHON.md): pybind11 and the Python headers from
+# scripts/install-deps.sh. An extension module is a shared object, so the static library is
+# then compiled position-independent (-fPIC; Debian's default -fPIE is not enough).
+option(TOHO_BUILD_PYTHON "Build the Python module (pybind11)" ${PROJECT_IS_TOP_LEVEL})
+if(TOHO_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -112,6 +119,9 @@ if(TOHO_INSTALL)
     DESTINATION ${toho_cmake_dir})
 endif()
 
+if(TOHO_BUILD_PYTHON)
+  add_subdirectory(python/bindings)
+endif()
 if(TOHO_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -15,4 +15,5 @@ set(TOHO_LAYERS
   "runtime/backends:include/toho engine kernels runtime/math runtime/core runtime/ops"
   "runtime/pipeline:include/toho weights_format runtime/math runtime/core runtime/ops runtime/body runtime/object runtime/export"
   "cli:include/toho weights_format runtime/math runtime/export"
+  "python/bindings:include/toho"
 )

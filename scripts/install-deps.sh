@@ -10,6 +10,7 @@ packages=(
   clang libclang-rt-dev clang-format
   libzip-dev libassimp-dev libssl-dev
   python3 python3-numpy python3-torch libopenblas0-pthread
+  python3-dev pybind11-dev python3-pytest
 )
 
 missing=()

@@ -364,6 +364,14 @@ add_test(NAME cli.object_bad_scale COMMAND ${cli} object mug --scale -2)
 set_tests_properties(cli.object_bad_scale PROPERTIES PASS_REGULAR_EXPRESSION "--scale must be a positive number, not '-2'")
 add_test(NAME cli.body_bad_pose COMMAND ${cli} body --pose sit)
 set_tests_properties(cli.body_bad_pose PROPERTIES PASS_REGULAR_EXPRESSION "--pose must be rest, stand or demo, not 'sit'")
+# The Python module (python/bindings, docs/PYTHON.md): pytest on its tests against this build's
+# module and CLI; exit 77 (skipped) only when the module was not built (TOHO_BUILD_PYTHON=OFF).
+set(toho_pytest /usr/bin/python3 -m pytest -q -p no:cacheprovider)
+add_test(NAME python.bindings COMMAND ${toho_pytest} ${PROJECT_SOURCE_DIR}/python/bindings/tests
+  --ignore=${PROJECT_SOURCE_DIR}/python/bindings/tests/test_vulkan.py)
+add_test(NAME python.bindings_vulkan COMMAND ${toho_pytest} ${PROJECT_SOURCE_DIR}/python/bindings/tests/test_vulkan.py)
+set_tests_properties(python.bindings python.bindings_vulkan PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT "TOHO_PYTHON_DIR=${PROJECT_BINARY_DIR}/python;TOHO_BINARY=$<TARGET_FILE:toho_cli>")
 # The python suite drives this build's toho (python/tests/_paths.py toho_binary).
 set_tests_properties(python.unit PROPERTIES ENVIRONMENT "TOHO_BINARY=$<TARGET_FILE:toho_cli>")
 
