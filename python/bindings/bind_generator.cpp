@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "python/bindings/arrays.hpp"
 #include "python/bindings/bindings.hpp"
@@ -43,7 +44,11 @@ std::shared_ptr<ObjectShape> object_argument(const py::handle& value) {
   const std::string source = path_text(value);
   const auto names = builtin_object_names();
   if (std::find(names.begin(), names.end(), source) != names.end()) {
-    return std::make_shared<ObjectShape>(builtin_object(source));
+    // Sampled once per process (under the GIL): objects are never changed, so requests share them.
+    static std::map<std::string, std::shared_ptr<ObjectShape>> builtins;
+    auto& slot = builtins[source];
+    if (!slot) slot = std::make_shared<ObjectShape>(builtin_object(source));
+    return slot;
   }
   py::gil_scoped_release release;
   return std::make_shared<ObjectShape>(load_object(source));
@@ -315,7 +320,13 @@ void bind_generator(py::module_& m) {
       .def_property_readonly("approach_duration", [](const RequestSpec& r) { return r.approach.duration_seconds; })
       .def_property_readonly("manipulation_duration",
                              [](const RequestSpec& r) { return r.manipulation.duration_seconds; })
-      .def_readonly("keyframes", &RequestSpec::keyframes);
+      .def_readonly("keyframes", &RequestSpec::keyframes)
+      .def("__repr__", [](const RequestSpec& r) {
+        return "<toho.Request " + (r.task.empty() ? std::string("(the model's first task)") : r.task) + ", " +
+               (r.object ? r.object->name : std::string("no object")) + ", seed " + std::to_string(r.seed) + ", " +
+               std::to_string(r.approach.tau.size()) + " + " + std::to_string(r.manipulation.tau.size()) + " frames" +
+               (r.keyframes ? ", keyframes" : "") + ">";
+      });
 
   py::class_<MotionResult>(m, "Motion",
                            "One request's motion, per frame, world frame (y up, metres). The arrays are read-only "

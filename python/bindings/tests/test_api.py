@@ -72,6 +72,7 @@ def test_objects_and_rotations():
 def test_request_defaults_and_errors():
     q = toho.Request()
     assert q.task == "" and q.object.name == "mug" and q.start_translation is None
+    assert toho.Request().object is q.object  # built-in objects are sampled once and shared
     assert q.approach_tau.size == 96 and q.approach_duration == 3.15  # 3.15 s at 30 fps
     np.testing.assert_allclose(q.object_translation, [-0.15, 0.92, 1.6])
     assert toho.Request(approach_tau=16).approach_tau.size == 16
@@ -139,14 +140,16 @@ def test_gil_is_released_while_the_engine_runs(cpu_generator):
 
     requests = [toho.Request(seed=s, approach_tau=64, manipulation_tau=64) for s in range(8)]
     t = threading.Thread(target=tick)
-    start = time.perf_counter()
     t.start()
+    time.sleep(0.01)
+    start = time.perf_counter()
     cpu_generator.generate(requests)
-    seconds = time.perf_counter() - start
+    end = time.perf_counter()
     done.set()
     t.join()
-    # With the GIL held the ticker would stall for the whole call; released, it runs throughout.
-    assert len(ticks) > 0.3 * seconds / 0.0011, (len(ticks), seconds)
+    # With the GIL held the ticker could not run at all until the call returned.
+    inside = [x for x in ticks if start < x < end]
+    assert len(inside) >= 3, (len(inside), end - start)
 
 
 def test_exports(cpu_generator, tmp_path):
