@@ -120,8 +120,14 @@ add_test(NAME hostile.cli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/h
 add_test(NAME format.check COMMAND ${PROJECT_SOURCE_DIR}/tests/format/format_check.sh ${PROJECT_SOURCE_DIR})
 
 # A program outside the tree builds on the library: installed (find_package) and add_subdirectory.
+# With the Python module, also that it is installed (relative TOHO_PYTHON_INSTALL_DIR: under the prefix).
+set(consumer_python_dir "")
+if(TARGET toho_python AND TOHO_INSTALL AND NOT IS_ABSOLUTE "${TOHO_PYTHON_INSTALL_DIR}")
+  set(consumer_python_dir "${TOHO_PYTHON_INSTALL_DIR}")
+endif()
 add_test(NAME architecture.consumer
-  COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer/consumer_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer/consumer_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+  ${consumer_python_dir})
 
 # The executable, as a user runs it. Any validation message (printed to stderr) fails the test.
 set(cli $<TARGET_FILE:toho_cli>)

@@ -6,7 +6,9 @@
 #     program's translation unit compiled against the target's usage requirements (C++20,
 #     include path). Linking it would build the whole library a second time (minutes on two
 #     cores); TOHO_CONSUMER_FULL=1 builds and runs that one too.
-# Usage: consumer_check.sh BUILD_DIR SOURCE_DIR
+#  3. with PYTHON_DIR (the build has the Python module): the module is installed there, under
+#     the prefix, and imports from it.
+# Usage: consumer_check.sh BUILD_DIR SOURCE_DIR [PYTHON_DIR]
 set -euo pipefail
 build=$(cd "$1" && pwd)
 src=$(cd "$2" && pwd)
@@ -17,6 +19,11 @@ example="$src/examples/hello_generate"
 cmake --install "$build" --prefix "$work/prefix" >"$work/install.log"
 test -f "$work/prefix/lib/cmake/toho/tohoConfig.cmake" || { echo "FAIL: no tohoConfig.cmake installed" >&2; exit 1; }
 test -f "$work/prefix/include/toho/toho.hpp" || { echo "FAIL: headers not installed" >&2; exit 1; }
+if [ -n "${3:-}" ]; then
+  (cd "$work" && PYTHONPATH="$work/prefix/$3" /usr/bin/python3 -c \
+    "import sys, toho; assert toho.__file__.startswith(sys.argv[1]), toho.__file__; print('installed:', toho.__file__)" \
+    "$work/prefix/$3/") || { echo "FAIL: the Python module does not import from PREFIX/$3" >&2; exit 1; }
+fi
 # The installed headers stand alone: none includes anything outside include/toho.
 if grep -rhoE '^#include "[^"]+"' "$work/prefix/include/toho" | grep -v '"toho/' ; then
   echo "FAIL: an installed public header includes an internal one" >&2
