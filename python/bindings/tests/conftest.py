@@ -19,10 +19,13 @@ for path in (MODULE_DIR, PYTHON_DIR):
 
 def pytest_configure(config):
     try:
-        import toho  # noqa: F401
+        import toho
     except ImportError as e:
         pytest.exit(f"SKIPPED: the toho module is not built in {MODULE_DIR} ({e}); build the toho_python target "
                     "(TOHO_BUILD_PYTHON=ON)", returncode=77)
+    # Not another (installed) module in this build's place.
+    if not os.path.abspath(toho.__file__).startswith(os.path.abspath(MODULE_DIR) + os.sep):
+        pytest.exit(f"SKIPPED: the toho module is not built in {MODULE_DIR} (found {toho.__file__})", returncode=77)
 
 
 @pytest.fixture(scope="session")
