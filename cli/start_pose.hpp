@@ -40,21 +40,4 @@ class StartPoses {
 // True for a source StartPoses reads as a .npz file (the one kind --start-up applies to).
 bool is_npz_start_pose(const std::string& source);
 
-// The SMPL-X transl that stands `body` with `betas` in `pose_6d` (55 x 6) on the ground: x = z
-// = 0, y = -(the lowest vertex of the posed mesh at transl 0), as the procedural training data
-// places its bodies. The mesh is skinned by the cpu backend's BodyRig (FK, pose correctives,
-// LBS); the last kCached results are kept, so a file of varied shapes holds bounded memory.
-class GroundContact {
- public:
-  explicit GroundContact(const BodyModel& body);
-  ~GroundContact();
-  std::array<float, 3> translation(const std::array<float, kBodyShapes>& betas, const std::vector<float>& pose_6d);
-
- private:
-  static constexpr size_t kCached = 256;
-  struct Impl;
-  const BodyModel& body_;
-  std::unique_ptr<Impl> impl_;  // made on first use
-};
-
 }  // namespace toho::cli

@@ -128,8 +128,14 @@ add_test(NAME hostile.cli COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/h
 add_test(NAME format.check COMMAND ${PROJECT_SOURCE_DIR}/tests/format/format_check.sh ${PROJECT_SOURCE_DIR})
 
 # A program outside the tree builds on the library: installed (find_package) and add_subdirectory.
+# With the Python module, also that it is installed (relative TOHO_PYTHON_INSTALL_DIR: under the prefix).
+set(consumer_python_dir "")
+if(TARGET toho_python AND TOHO_INSTALL AND NOT IS_ABSOLUTE "${TOHO_PYTHON_INSTALL_DIR}")
+  set(consumer_python_dir "${TOHO_PYTHON_INSTALL_DIR}")
+endif()
 add_test(NAME architecture.consumer
-  COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer/consumer_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/consumer/consumer_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+  ${consumer_python_dir})
 
 # The executable, as a user runs it. Any validation message (printed to stderr) fails the test.
 set(cli $<TARGET_FILE:toho_cli>)
@@ -384,6 +390,14 @@ add_test(NAME cli.object_bad_scale COMMAND ${cli} object mug --scale -2)
 set_tests_properties(cli.object_bad_scale PROPERTIES PASS_REGULAR_EXPRESSION "--scale must be a positive number, not '-2'")
 add_test(NAME cli.body_bad_pose COMMAND ${cli} body --pose sit)
 set_tests_properties(cli.body_bad_pose PROPERTIES PASS_REGULAR_EXPRESSION "--pose must be rest, stand or demo, not 'sit'")
+# The Python module (python/bindings, docs/PYTHON.md): pytest on its tests against this build's
+# module and CLI; exit 77 (skipped) only when the module was not built (TOHO_BUILD_PYTHON=OFF).
+set(toho_pytest /usr/bin/python3 -m pytest -q -p no:cacheprovider)
+add_test(NAME python.bindings COMMAND ${toho_pytest} ${PROJECT_SOURCE_DIR}/python/bindings/tests
+  --ignore=${PROJECT_SOURCE_DIR}/python/bindings/tests/test_vulkan.py)
+add_test(NAME python.bindings_vulkan COMMAND ${toho_pytest} ${PROJECT_SOURCE_DIR}/python/bindings/tests/test_vulkan.py)
+set_tests_properties(python.bindings python.bindings_vulkan PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT "TOHO_PYTHON_DIR=${PROJECT_BINARY_DIR}/python;TOHO_BINARY=$<TARGET_FILE:toho_cli>")
 # The python suite drives this build's toho (python/tests/_paths.py toho_binary).
 set_tests_properties(python.unit PROPERTIES ENVIRONMENT "TOHO_BINARY=$<TARGET_FILE:toho_cli>")
 

@@ -12,6 +12,7 @@
 #include "toho/error.hpp"
 #include "toho/frame_piece.hpp"
 #include "toho/generator.hpp"
+#include "toho/ground_contact.hpp"
 #include "toho/inbetween.hpp"
 #include "toho/inr_ops.hpp"
 #include "toho/linear.hpp"

@@ -6,6 +6,7 @@ toho_layer(toho_body DEPENDS nlohmann_json::nlohmann_json SOURCES
   marker_table.cpp
   smplx_loader.cpp
   body_rig.cpp
+  ground_contact.cpp
   pose_presets.cpp
   procedural/polygon_mesh.cpp
   procedural/catmull_clark.cpp
