@@ -2,7 +2,9 @@
 #include "runtime/export/export_input.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 
 #include "toho/error.hpp"
@@ -10,8 +12,16 @@
 namespace toho::exports {
 namespace {
 
+// On the bits, so that it vectorizes: an exponent of all ones is an infinity or a NaN. A
+// std::isfinite loop was a twentieth of a batch run's time (the body's arrays are checked by
+// every export of every request).
 bool all_finite(const std::vector<float>& values) {
-  return std::all_of(values.begin(), values.end(), [](float v) { return std::isfinite(v); });
+  uint32_t non_finite = 0;
+  for (const float v : values) {
+    const auto bits = std::bit_cast<uint32_t>(v);
+    non_finite |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  return non_finite == 0;
 }
 
 class Checker {
@@ -180,18 +190,28 @@ SkinInfluences top_skin_influences(const BodyModel& body, uint32_t count) {
   out.per_vertex = count;
   out.joints.assign(uint64_t{body.vertex_count} * count, 0);
   out.weights.assign(uint64_t{body.vertex_count} * count, 0.0f);
-  std::array<uint32_t, kBodyJoints> order{};
+  if (count == 0) throw Error("top_skin_influences: count must be at least 1");
+  const uint32_t take = std::min<uint32_t>(count, kBodyJoints);
+  std::vector<uint32_t> order(take);
   for (uint32_t v = 0; v < body.vertex_count; ++v) {
     const float* w = body.skin_weights.data() + uint64_t{v} * kBodyJoints;
-    std::iota(order.begin(), order.end(), 0u);
-    // The `count` largest, ties by joint index: the first `count` of a stable sort by weight,
-    // without sorting all 55 (a stable sort per vertex was a tenth of a glTF export's time).
-    const uint32_t take = std::min<uint32_t>(count, kBodyJoints);
-    std::partial_sort(order.begin(), order.begin() + take, order.end(),
-                      [&](uint32_t a, uint32_t b) { return w[a] > w[b] || (w[a] == w[b] && a < b); });
+    // The `count` largest, ties by joint index (the first `count` of a stable sort by weight):
+    // one pass keeping them sorted, where a joint enters only past a strictly smaller weight.
+    // Most weights are 0 and never enter (a partial sort per vertex was 5% of a batch run).
+    uint32_t kept_count = 0;
+    for (uint32_t j = 0; j < kBodyJoints; ++j) {
+      if (kept_count == take && !(w[j] > w[order[take - 1]])) continue;
+      uint32_t at = std::min(kept_count, take - 1);
+      while (at > 0 && w[j] > w[order[at - 1]]) {
+        order[at] = order[at - 1];
+        --at;
+      }
+      order[at] = j;
+      kept_count = std::min(kept_count + 1, take);
+    }
     double kept = 0;
     uint32_t used = 0;
-    for (; used < count && w[order[used]] > 0; ++used) kept += w[order[used]];
+    for (; used < kept_count && w[order[used]] > 0; ++used) kept += w[order[used]];
     if (used == 0) throw Error("body '" + body.name + "': vertex " + std::to_string(v) + " has no skin weight");
     // The largest weight takes what rounding to float leaves, so that the float sum is 1.
     double rest = 0;
