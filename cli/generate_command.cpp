@@ -58,9 +58,9 @@ std::string generate_help() {
          "                          _v{variation} with variations)\n"
          "  --shard K/N             only the requests whose id % N == K (docs/BATCH.md)\n"
          "  --resume                skip requests OUT/manifest.jsonl records as written (files present, same SHA-256)\n"
-         "  --writers N             threads writing files while the next requests generate (default: half the\n"
-         "                          hardware threads, 1 to 8)\n"
-         "  --chunk-frames N        frames generated per step (default 2048 on cpu, 16384 on vulkan): more is\n"
+         "  --writers N             threads writing files while the next requests generate (default: twice the\n"
+         "                          hardware threads, 2 to 8: a writer waits on fsync about half its time)\n"
+         "  --chunk-frames N        frames generated per step (default 1536 on cpu, 16384 on vulkan): more is\n"
          "                          faster on a GPU, less holds less memory\n"
          "  --quiet                 no progress line;  --json  print a JSON summary on stdout\n"
          "\n"
@@ -95,9 +95,10 @@ struct Flags {
   std::vector<std::string> ignored;      // flags that do nothing here, each with why
 };
 
-// The cpu backend gains little from batches larger than this (a few percent), and memory holds
-// one chunk: so a run of any length peaks near a 10-request run (docs/BATCH.md, "Memory").
-constexpr uint64_t kCpuChunkFrames = 2048;
+// Two chunks are in memory at once (one generating, one read back), about 5.5 MB a request of
+// 191 frames on the cpu backend: 1536 frames (6 such requests) keeps a run of any length within
+// 1.3x of a 10-request run's peak, for 10% less throughput than 2048 (docs/BATCH.md, "Memory").
+constexpr uint64_t kCpuChunkFrames = 1536;
 
 uint64_t parse_count(const std::string& text, const std::string& flag, uint64_t max) {
   if (text.empty() || text.size() > 12 || text.find_first_not_of("0123456789") != std::string::npos ||
@@ -379,7 +380,8 @@ int generate_command(const std::vector<std::string>& args) {
   run.entries.resize(f.json_summary ? requests.size() : 0);
   GenerateStats stats;
   {
-    // A write job holds a motion (about 1 MB at 191 frames): the queue holds two per writer.
+    // A write job holds a motion (about 1 MB at 191 frames): the queue holds two per writer,
+    // enough that generation rarely waits (one per writer: a third of the wall time waited).
     WritePool writers(f.writers, 2 * size_t{f.writers});
     GenerateOptions options;
     options.temperature = f.temperature;

@@ -19,7 +19,7 @@ WritePool::~WritePool() {
   for (auto& t : threads_) t.join();
 }
 
-unsigned WritePool::default_threads() { return std::clamp(std::thread::hardware_concurrency() / 2, 1u, 8u); }
+unsigned WritePool::default_threads() { return std::clamp(2 * std::thread::hardware_concurrency(), 2u, 8u); }
 
 void WritePool::rethrow_failure() {
   if (failure_) std::rethrow_exception(failure_);

@@ -29,7 +29,8 @@ class WritePool {
   void finish();
   double waited_seconds() const { return waited_seconds_; }
 
-  // Worker threads for a machine: half its hardware threads (the rest generate), 1 to 8.
+  // Worker threads for a machine: twice its hardware threads, 2 to 8. A writer spends about
+  // half its time waiting for fsync, so more writers than cores hide more of the writing.
   static unsigned default_threads();
 
  private:
