@@ -225,9 +225,11 @@ struct RunOutputs {
   std::mutex mutex;
   size_t written = 0, failed = 0;
   uint64_t frames = 0;
-  double write_seconds = 0;             // writing and hashing the files, all requests, all threads
-  double write_wait_seconds = 0;        // what generation waited for the writers (WritePool::waited_seconds)
-  std::vector<nlohmann::json> entries;  // for the --json summary only: a long run without it keeps none
+  double write_seconds = 0;       // writing and hashing the files, all requests, all threads
+  double write_wait_seconds = 0;  // what generation waited for the writers (WritePool::waited_seconds)
+  // For the --json summary only, each as one line of JSON (a tenth of an nlohmann tree's
+  // memory); a long run without --json keeps none (manifest.jsonl has them).
+  std::vector<std::string> entries;
 };
 
 // Writes one request's files, hashes them and appends its manifest line; a failure is the
@@ -283,7 +285,7 @@ void write_request(RunOutputs& run, size_t index, const CliRequest& r, const Gen
       for (const auto& path : paths) std::cout << "wrote " << path.string() << "\n";
     }
   }
-  if (f.json_summary) run.entries[index] = std::move(entry);
+  if (f.json_summary) run.entries[index] = entry.dump();
   if (run.progress) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - run.start).count();
     const size_t handled = run.written + run.failed;
@@ -428,11 +430,15 @@ int generate_command(const std::vector<std::string>& args) {
         {"write_seconds", run.write_seconds},
         {"write_wait_seconds", run.write_wait_seconds},
         {"writers", f.writers},
-        {"chunks", stats.chunks},
-        {"outputs", nlohmann::json::array()}};
+        {"chunks", stats.chunks}};
     if (f.resume) summary["skipped"] = skipped;
-    for (auto& e : run.entries) summary["outputs"].push_back(std::move(e));
-    std::cout << summary.dump(2) << "\n";
+    // The outputs spliced in as they were kept, one line each, rather than parsed back.
+    std::string text = summary.dump(2);
+    text.resize(text.find_last_not_of(" \n", text.rfind('}') - 1) + 1);
+    text += ",\n  \"outputs\": [";
+    for (size_t i = 0; i < run.entries.size(); ++i) text += (i == 0 ? "\n    " : ",\n    ") + run.entries[i];
+    text += run.entries.empty() ? "]\n}" : "\n  ]\n}";
+    std::cout << text << "\n";
   }
   if (log) {
     std::cout << "toho generate: " << run.written << " of " << requests.size() << " requests in " << seconds << " s\n";
