@@ -103,6 +103,8 @@ def write_inputs(root, source_dir, smplx_model, toho):
     with open(f"{root}/requests.jsonl", "w") as f:  # docs/USAGE.md's example lines
         f.write('{"task": "lift", "object": "bottle", "object_translation": [0.1, 0.85, 0.4], "seed": 3}\n')
         f.write('{"task": "pour", "object": "box", "betas": [1.0, -0.5], "variations": 2}\n')
+    with open(f"{root}/r1000.jsonl", "w") as f:  # docs/BATCH.md's measurement, 4 requests standing in
+        f.writelines(f'{{"seed": {k}, "frames": 8}}\n' for k in range(4))
     with open(f"{root}/big.jsonl", "w") as f:  # 20 requests: shard 3/16 takes ids 3 and 19
         f.writelines(f'{{"seed": {k}, "frames": 8}}\n' for k in range(20))
 
