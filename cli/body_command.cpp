@@ -30,23 +30,8 @@ const char* const kBodyHelp =
 namespace {
 
 std::vector<float> parse_betas(const std::string& text) {
-  std::vector<float> betas(kBodyShapes, 0.0f);
-  std::stringstream stream(text);
-  size_t i = 0;
-  for (std::string item; std::getline(stream, item, ','); ++i) {
-    if (i >= kBodyShapes) throw UsageError("toho body: --betas takes at most 10 values, not '" + text + "'");
-    size_t used = 0;
-    float value = 0;
-    try {
-      value = std::stof(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != item.size() || item.empty() || !std::isfinite(value)) {
-      throw UsageError("toho body: --betas value " + std::to_string(i) + " is not a number: '" + item + "'");
-    }
-    betas[i] = value;
-  }
+  std::vector<float> betas = parse_floats(text, "toho body: --betas", 1, kBodyShapes);
+  betas.resize(kBodyShapes, 0.0f);
   return betas;
 }
 
