@@ -118,7 +118,8 @@ std::vector<RequestEntry> read_requests(const RequestSpec& defaults, const std::
   }
   std::istream& in = from_stdin ? std::cin : file;
   const std::string name = from_stdin ? "stdin" : jsonl_path;
-  uint64_t lines = 0;
+  uint64_t lines = 0, requests = 0;
+  std::vector<std::pair<RequestSpec, std::string>> lines_read;  // (spec, where)
   std::string text;
   for (size_t number = 1; std::getline(in, text); ++number) {
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -137,11 +138,15 @@ std::vector<RequestEntry> read_requests(const RequestSpec& defaults, const std::
     RequestSpec spec = defaults;
     spec.id = number - 1;  // the 0-based line number, unless the line says otherwise
     apply_request_keys(j, spec, where, poses);
-    add_variations(reader.finish(std::move(spec), where), out);
-    if (out.size() > max_requests) throw over_limit(where, out.size());
+    requests += spec.variation ? 1 : spec.variations;
+    if (requests > max_requests) throw over_limit(where, requests);
+    lines_read.emplace_back(std::move(spec), where);
   }
   if (in.bad()) throw Error(name + ": read error");
-  if (out.empty()) throw UsageError(name + ": no requests in the file");
+  if (lines_read.empty()) throw UsageError(name + ": no requests in the file");
+  // The rest of the checks (objects, schedules, the ground) once the file is known to be within
+  // the limit: a file far over it is refused as fast as it is read.
+  for (auto& [spec, where] : lines_read) add_variations(reader.finish(std::move(spec), std::move(where)), out);
   return out;
 }
 
