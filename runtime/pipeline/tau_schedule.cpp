@@ -49,11 +49,13 @@ uint32_t checked_count(double count, std::string_view function, const std::strin
 template <typename T>
 void check_values(std::span<const T> values, std::string_view what) {
   if (values.empty()) throw Error(std::string(what) + ": no values, a tau schedule needs at least one");
+  // The message is built only for the value that fails: building it for every value was most
+  // of the time of a 10^7-frame schedule (tau_spec_fuzz timed out on "uniform:10000000").
+  const auto where = [&](size_t i) { return std::string(what) + ": value " + std::to_string(i) + " is "; };
   for (size_t i = 0; i < values.size(); ++i) {
     const T value = values[i];
-    const std::string where = std::string(what) + ": value " + std::to_string(i) + " is ";
-    if (std::isnan(value)) throw Error(where + "NaN, not a number in [0, 1]");
-    if (value < 0 || value > 1) throw Error(where + shortest_text(value) + ", outside [0, 1]");
+    if (std::isnan(value)) throw Error(where(i) + "NaN, not a number in [0, 1]");
+    if (value < 0 || value > 1) throw Error(where(i) + shortest_text(value) + ", outside [0, 1]");
   }
 }
 
