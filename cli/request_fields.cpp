@@ -38,8 +38,11 @@ void floats_of(const json& value, const std::string& at, std::array<float, N>& o
                      " numbers, not " + weights::json_excerpt(value));
   }
   for (size_t i = 0; i < value.size(); ++i) {
-    if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
-      throw UsageError(at + "[" + std::to_string(i) + "] is not a finite number");
+    // Finite as the float it is stored as: 1e39 is a finite double but an infinite float.
+    const double number = value[i].is_number() ? value[i].get<double>() : NAN;
+    if (!std::isfinite(static_cast<float>(number))) {
+      throw UsageError(at + "[" + std::to_string(i) + "] is not a finite number" +
+                       (std::isfinite(number) ? std::string(" as a 32-bit float (over 3.4e38)") : std::string()));
     }
     out[i] = value[i].get<float>();
   }
@@ -344,7 +347,8 @@ std::string request_key_list() {
 }
 
 void apply_request_keys(const json& line, RequestSpec& spec, const std::string& where, StartPoses& poses) {
-  for (const auto& [key, value] : line.items()) {
+  for (const auto& item : line.items()) {
+    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
     const bool known =
         std::any_of(std::begin(kFields), std::end(kFields), [&](const RequestField& f) { return key == f.key; });
     if (!known) throw UsageError(where + ": '" + key + "' is not a request key (" + request_key_list() + ")");

@@ -20,8 +20,11 @@ void read_numbers(const json& value, const std::string& where, std::array<float,
     throw Error(where + " must be a list of " + std::to_string(N) + " numbers, not " + weights::json_excerpt(value));
   }
   for (size_t i = 0; i < N; ++i) {
-    if (!value[i].is_number() || !std::isfinite(value[i].get<double>())) {
-      throw Error(where + "[" + std::to_string(i) + "] is not a finite number");
+    // Finite as the float it is stored as: 1e39 is a finite double but an infinite float.
+    const double number = value[i].is_number() ? value[i].get<double>() : NAN;
+    if (!std::isfinite(static_cast<float>(number))) {
+      throw Error(where + "[" + std::to_string(i) + "] is not a finite number" +
+                  (std::isfinite(number) ? std::string(" as a 32-bit float (over 3.4e38)") : std::string()));
     }
     out[i] = value[i].get<float>();
   }
