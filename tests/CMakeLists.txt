@@ -82,41 +82,79 @@ target_link_libraries(weights_test PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(weights_test PRIVATE TOHO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TOHO_DEFAULT_MODEL="${TOHO_DEFAULT_MODEL}")
 
-# The fuzzer: the weights parser and schema check built with clang, libFuzzer, ASan and UBSan,
-# run for a fixed number of inputs from the hostile corpus and the fixture model (label fuzz).
+# The fuzzers (docs/RELIABILITY.md, "Fuzzing"): each parser built with clang, libFuzzer, ASan and
+# UBSan into its own executable, and run for a fixed number of inputs from its committed corpus
+# (label fuzz; about 15 s each on a 2-core machine). New inputs go to a fresh folder under
+# fuzz_work, a crash's input to fuzz-<target>-crash-* in this folder.
 find_program(TOHO_CLANGXX clang++)
 if(TOHO_CLANGXX)
-  set(fuzz_sources
-    ${PROJECT_SOURCE_DIR}/tests/fuzz/safetensors_fuzz.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/dtype.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/mapped_file.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/safetensors_reader.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/safetensors_writer.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/file_sync.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/manifest.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/bounded_json.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/schema.cpp
-    ${PROJECT_SOURCE_DIR}/weights_format/model_file.cpp)
-  set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/safetensors_fuzz)
-  add_custom_command(OUTPUT ${fuzzer}
-    COMMAND ${TOHO_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-            -I${PROJECT_SOURCE_DIR} -I${PROJECT_SOURCE_DIR}/include -MD -MF ${fuzzer}.d ${fuzz_sources} -o ${fuzzer}
-    DEPENDS ${fuzz_sources}
-    DEPFILE ${fuzzer}.d
-    COMMENT "clang++ -fsanitize=fuzzer safetensors_fuzz"
-    VERBATIM)
-  add_custom_target(safetensors_fuzz ALL DEPENDS ${fuzzer})
-  set(fuzz_work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)
-  add_test(NAME fuzz.safetensors
-    COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
-            ${fuzzer} -runs=1000000 -max_total_time=120 -max_len=4096 -timeout=10
-            -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz-crash-
-            ${fuzz_work} ${PROJECT_SOURCE_DIR}/tests/hostile ${PROJECT_SOURCE_DIR}/tests/fixtures)
-  set_tests_properties(fuzz.safetensors PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_work)
-  add_test(NAME fuzz.prepare_corpus COMMAND ${CMAKE_COMMAND} -E make_directory ${fuzz_work})
+  set(fuzz_work ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
+  set(fuzz_targets)
+  set(fuzz_warnings ${TOHO_WARNINGS})
+  list(REMOVE_ITEM fuzz_warnings -Wno-restrict)  # GCC's alone; clang calls it unknown
+  # toho_fuzz_target(NAME RUNS n MAX_LEN bytes SOURCES files... [LIBS libs...] CORPUS folders...):
+  # tests/fuzz/NAME_fuzz.cpp and SOURCES (relative to the repository) into NAME_fuzz, and the
+  # test fuzz.NAME. Warnings are errors, as for GCC. Every run is held to 1 GiB of RSS and 512 MiB
+  # per allocation, 10 s per input.
+  function(toho_fuzz_target name)
+    cmake_parse_arguments(F "" "RUNS;MAX_LEN" "SOURCES;LIBS;CORPUS" ${ARGN})
+    set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/${name}_fuzz)
+    set(sources ${PROJECT_SOURCE_DIR}/tests/fuzz/${name}_fuzz.cpp)
+    foreach(source IN LISTS F_SOURCES)
+      list(APPEND sources ${PROJECT_SOURCE_DIR}/${source})
+    endforeach()
+    add_custom_command(OUTPUT ${fuzzer}
+      COMMAND ${TOHO_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+              ${fuzz_warnings} -I${PROJECT_SOURCE_DIR} -I${PROJECT_SOURCE_DIR}/include -MD -MF ${fuzzer}.d ${sources} ${F_LIBS}
+              -o ${fuzzer}
+      DEPENDS ${sources}
+      DEPFILE ${fuzzer}.d
+      COMMENT "clang++ -fsanitize=fuzzer ${name}_fuzz"
+      VERBATIM)
+    add_custom_target(${name}_fuzz ALL DEPENDS ${fuzzer})
+    set(corpus)
+    foreach(folder IN LISTS F_CORPUS)
+      list(APPEND corpus ${PROJECT_SOURCE_DIR}/${folder})
+    endforeach()
+    add_test(NAME fuzz.${name}
+      COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+              ${fuzzer} -runs=${F_RUNS} -max_len=${F_MAX_LEN} -timeout=10 -rss_limit_mb=1024 -malloc_limit_mb=512
+              -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/fuzz-${name}- ${fuzz_work}/${name} ${corpus})
+    set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_work TIMEOUT 300)
+    set(fuzz_targets ${fuzz_targets} ${name} PARENT_SCOPE)
+  endfunction()
+
+  # The weights parser and schema check (safetensors + manifest), over the hostile corpus
+  # and the fixture models.
+  toho_fuzz_target(safetensors RUNS 120000 MAX_LEN 4096 CORPUS tests/hostile tests/fixtures SOURCES
+    weights_format/dtype.cpp weights_format/mapped_file.cpp weights_format/safetensors_reader.cpp
+    weights_format/safetensors_writer.cpp weights_format/file_sync.cpp weights_format/manifest.cpp
+    weights_format/bounded_json.cpp weights_format/schema.cpp weights_format/model_file.cpp)
+  # .npy images and .npz archives (libzip's zip and deflate, toho's headers and limits).
+  toho_fuzz_target(npz RUNS 100000 MAX_LEN 4096 CORPUS tests/hostile/npz LIBS -lzip SOURCES
+    weights_format/npz_reader.cpp weights_format/npy.cpp weights_format/mapped_file.cpp weights_format/dtype.cpp)
+  # The OBJ and PLY layout checks in front of assimp.
+  toho_fuzz_target(obj_layout RUNS 200000 MAX_LEN 4096 CORPUS tests/hostile/objects SOURCES
+    runtime/object/obj_layout_check.cpp runtime/object/ply_layout_check.cpp)
+  # τ specs (--tau, a requests line's approach_tau / manipulation_tau).
+  toho_fuzz_target(tau_spec RUNS 30000 MAX_LEN 256 CORPUS tests/fuzz/corpus/tau_spec SOURCES
+    runtime/pipeline/tau_schedule.cpp)
+  # .json start poses, and one requests line through the request table.
+  set(start_pose_sources cli/start_pose.cpp cli/start_pose_file.cpp weights_format/bounded_json.cpp
+    weights_format/npz_reader.cpp weights_format/npy.cpp weights_format/mapped_file.cpp weights_format/dtype.cpp
+    runtime/math/rotation.cpp runtime/body/pose_presets.cpp)
+  toho_fuzz_target(start_pose_json RUNS 60000 MAX_LEN 8192 CORPUS tests/fuzz/corpus/start_pose_json LIBS -lzip
+    SOURCES ${start_pose_sources})
+  toho_fuzz_target(request_line RUNS 60000 MAX_LEN 4096 CORPUS tests/fuzz/corpus/request_line LIBS -lzip
+    SOURCES cli/request_fields.cpp cli/request_spec.cpp runtime/pipeline/tau_schedule.cpp ${start_pose_sources})
+
+  # Each run starts from its committed corpus alone: fuzz_work is emptied first.
+  add_test(NAME fuzz.prepare_corpus
+    COMMAND ${CMAKE_COMMAND} -DROOT=${fuzz_work} "-DTARGETS=${fuzz_targets}"
+            -P ${PROJECT_SOURCE_DIR}/tests/fuzz/fresh_work.cmake)
   set_tests_properties(fuzz.prepare_corpus PROPERTIES FIXTURES_SETUP fuzz_work)
 else()
-  message(WARNING "clang++ not found: the fuzz test is not built (scripts/install-deps.sh installs clang)")
+  message(WARNING "clang++ not found: the fuzz tests are not built (scripts/install-deps.sh installs clang)")
 endif()
 
 # Hostile inputs to the executable (docs/RELIABILITY.md): each refused with one named line,
