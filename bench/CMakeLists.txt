@@ -22,3 +22,8 @@ add_executable(upsample_bench upsample_bench.cpp)
 target_include_directories(upsample_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(upsample_bench PRIVATE toho nlohmann_json::nlohmann_json)
 target_compile_options(upsample_bench PRIVATE ${TOHO_WARNINGS})
+
+add_executable(pipeline_compile_bench pipeline_compile_bench.cpp)
+target_include_directories(pipeline_compile_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(pipeline_compile_bench PRIVATE toho toho_kernels nlohmann_json::nlohmann_json)
+target_compile_options(pipeline_compile_bench PRIVATE ${TOHO_WARNINGS})

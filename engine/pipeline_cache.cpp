@@ -6,6 +6,31 @@
 #include "toho/error.hpp"
 
 namespace toho::engine {
+namespace {
+
+std::vector<SpecConstant> sorted_constants(std::span<const SpecConstant> constants) {
+  std::vector<SpecConstant> sorted(constants.begin(), constants.end());
+  std::sort(sorted.begin(), sorted.end(), [](const SpecConstant& a, const SpecConstant& b) { return a.id < b.id; });
+  return sorted;
+}
+
+}  // namespace
+
+std::string PipelineCache::key_of(const kernels::ShaderCode& shader, KernelInterface interface,
+                                  std::span<const SpecConstant> constants) {
+  std::string key = shader.name;
+  for (uint32_t part : {interface.storage_buffers, interface.push_constant_bytes})
+    key.append("/").append(std::to_string(part));
+  for (const auto& c : sorted_constants(constants))
+    key.append("/").append(std::to_string(c.id)).append("=").append(std::to_string(c.value));
+  return key;
+}
+
+std::vector<std::string> PipelineCache::keys() const {
+  std::vector<std::string> keys;
+  for (const auto& [key, pipeline] : pipelines_) keys.push_back(key);
+  return keys;
+}
 
 PipelineCache::PipelineCache(VkDevice device, uint32_t max_push_constant_bytes, uint32_t max_storage_buffers)
     : device_(device), max_push_constant_bytes_(max_push_constant_bytes), max_storage_buffers_(max_storage_buffers) {
@@ -73,12 +98,8 @@ const ComputePipeline& PipelineCache::get(const kernels::ShaderCode& shader, Ker
     throw Error(std::string("kernel ") + shader.name + " binds " + std::to_string(interface.storage_buffers) +
                 " storage buffers; the device allows " + std::to_string(max_storage_buffers_) + " per shader stage");
   }
-  std::vector<SpecConstant> sorted(constants.begin(), constants.end());
-  std::sort(sorted.begin(), sorted.end(), [](const SpecConstant& a, const SpecConstant& b) { return a.id < b.id; });
-  std::string key = shader.name;
-  for (uint32_t part : {interface.storage_buffers, interface.push_constant_bytes})
-    key.append("/").append(std::to_string(part));
-  for (const auto& c : sorted) key.append("/").append(std::to_string(c.id)).append("=").append(std::to_string(c.value));
+  const std::vector<SpecConstant> sorted = sorted_constants(constants);
+  const std::string key = key_of(shader, interface, sorted);
   if (auto it = pipelines_.find(key); it != pipelines_.end()) return *it->second;
 
   std::vector<VkSpecializationMapEntry> entries(sorted.size());

@@ -44,6 +44,11 @@ class PipelineCache {
   const ComputePipeline& get(const kernels::ShaderCode& shader, KernelInterface interface,
                              std::span<const SpecConstant> constants);
   size_t pipeline_count() const { return pipelines_.size(); }
+  // "shader/buffers/push bytes/id=value/...": what identifies a pipeline here, for every
+  // pipeline created so far (sorted), and for one not created yet.
+  std::vector<std::string> keys() const;
+  static std::string key_of(const kernels::ShaderCode& shader, KernelInterface interface,
+                            std::span<const SpecConstant> constants);
   std::vector<uint8_t> serialized() const;
 
  private:

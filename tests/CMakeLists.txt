@@ -22,6 +22,9 @@ toho_test(engine_test range_allocator_test.cpp hazard_tracker_test.cpp device_se
 toho_test(vulkan_engine_test context_test.cpp external_context_test.cpp buffer_arena_test.cpp command_stream_test.cpp
   op_buffers_test.cpp validation_capture_test.cpp)
 toho_test(linear_test linear_plan_test.cpp cpu_backend_test.cpp linear_errors_test.cpp)
+toho_test(pipeline_catalog_test pipeline_catalog_test.cpp)
+# all_shaders, from the generated header.
+target_include_directories(pipeline_catalog_test PRIVATE $<TARGET_PROPERTY:toho_kernels,INTERFACE_INCLUDE_DIRECTORIES>)
 toho_test(weights_test weights_format_test.cpp weights_hostile_test.cpp)
 toho_test(tau_test tau_schedule_test.cpp)
 toho_test(philox_test philox_test.cpp)

@@ -3,10 +3,13 @@
 // Every message the layer sends is collected, and a test that leaves any message fails.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "engine/device.hpp"
+#include "runtime/backends/vulkan/pipeline_catalog.hpp"
 #include "toho/toho.hpp"
 
 namespace toho::testing {
@@ -29,7 +32,21 @@ inline std::string joined_messages() {
   return all;
 }
 
-// A fresh validated Context per test; TearDown fails the test on any validation message.
+// Every pipeline the test created is one runtime::vulkan_backend_pipelines lists (what
+// bench/pipeline_compile_bench compiles cold), so that a new variant cannot miss the list.
+inline void expect_pipelines_catalogued(Context& context) {
+  engine::Device& device = engine::device_of(context);
+  std::vector<std::string> listed;
+  for (const auto& entry : runtime::vulkan_backend_pipelines(device.caps())) listed.push_back(entry.key());
+  for (const std::string& key : device.pipelines().keys()) {
+    EXPECT_NE(std::find(listed.begin(), listed.end(), key), listed.end())
+        << "pipeline " << key
+        << " is not in runtime::vulkan_backend_pipelines (runtime/backends/vulkan/pipeline_catalog.cpp)";
+  }
+}
+
+// A fresh validated Context per test; TearDown fails the test on any validation message and on
+// a pipeline the catalog does not list.
 class VulkanTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -37,6 +54,7 @@ class VulkanTest : public ::testing::Test {
     context_ = Context::create(validated_options());
   }
   void TearDown() override {
+    if (context_) expect_pipelines_catalogued(*context_);
     context_.reset();  // destruction is validated too (leaked objects are reported)
     EXPECT_TRUE(validation_messages().empty()) << joined_messages();
   }

@@ -15,10 +15,9 @@
 #include "time_embedding.glsl"
 
 layout(local_size_x_id = 0) in;
-layout(constant_id = 1) const uint ACTIVATION = 0u;
 layout(constant_id = 4) const bool VEC4_K = false;  // x_features, x_row_stride, w_row_stride all multiples of 4
-layout(constant_id = 10) const uint TILE_M = 32;
-layout(constant_id = 11) const uint TILE_N = 32;
+layout(constant_id = 10) const uint TILE_M = 16;
+layout(constant_id = 11) const uint TILE_N = 8;
 
 layout(std430, binding = 0) readonly buffer XBuffer { vec4 x_data[]; };
 layout(std430, binding = 1) readonly buffer TauBuffer { float tau_data[]; };
@@ -37,6 +36,7 @@ layout(push_constant) uniform InrPush {
   uint w_row_stride;      // >= x_features + time_features
   uint y_row_stride;
   uint piece_base;
+  uint activation;  // a push constant, not a specialization: one pipeline fewer per activation
 } pc;
 
 #define X_AT(i) x_data[(i) >> 2][(i) & 3u]
@@ -109,7 +109,7 @@ void main() {
   [[dont_unroll]] for (uint i = 0u; i < rows_here; ++i) {
     [[dont_unroll]] for (uint j = 0u; j < cols_here; ++j) {
       const float v = tile_out[i * TILE_N + j] + bias_data[sequence * pc.out_features + col0 + j];
-      y_data[(first_row + row0 + i) * pc.y_row_stride + col0 + j] = toho_activate(ACTIVATION, v);
+      y_data[(first_row + row0 + i) * pc.y_row_stride + col0 + j] = toho_activate(pc.activation, v);
     }
   }
 }

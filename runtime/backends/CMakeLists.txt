@@ -3,6 +3,7 @@ toho_layer(toho_backends DEPENDS Vulkan::Vulkan toho_kernels Eigen3::Eigen OpenM
   cpu/cpu_backend.cpp
   cpu/host_buffer_pool.cpp
   vulkan/op_buffers.cpp
+  vulkan/pipeline_catalog.cpp
   vulkan/vulkan_backend.cpp
 )
 # See runtime/ops/CMakeLists.txt: a GCC 12 false positive inside Eigen's AVX-512 GEMM.

@@ -198,14 +198,15 @@ void VulkanBackend::inr_layer(const InrLayerParams& p, const InrLayerOperands& o
       .read(o.bias)
       .write(o.y);
   const auto& pipeline = device_.pipelines().get(kernels::inr_layer, buffers.interface<InrLayerPushConstants>(),
-                                                 inr_layer_constants(tiling, p, vec4_k));
+                                                 inr_layer_constants(tiling, vec4_k));
   const InrLayerPushConstants push{.out_features = p.out_features,
                                    .x_features = p.x_features,
                                    .time_features = 1 + 2 * p.time_frequencies,
                                    .x_row_stride = p.x_row_stride,
                                    .w_row_stride = p.w_row_stride,
                                    .y_row_stride = p.y_row_stride,
-                                   .piece_base = 0};
+                                   .piece_base = 0,
+                                   .activation = static_cast<uint32_t>(p.activation)};
   const uint32_t groups_x =
       ceil_div(largest, tiling.tile_m) * ceil_div(p.out_features, uint64_t{tiling.workgroup} * tiling.tile_n);
   const auto piece_count = static_cast<uint32_t>(p.pieces.size());

@@ -18,8 +18,9 @@ static_assert(sizeof(FmmPushConstants) == 36);
 
 struct InrLayerPushConstants {  // kernels/inr/inr_layer.comp
   uint32_t out_features, x_features, time_features, x_row_stride, w_row_stride, y_row_stride, piece_base;
+  uint32_t activation;  // toho::Activation
 };
-static_assert(sizeof(InrLayerPushConstants) == 28);
+static_assert(sizeof(InrLayerPushConstants) == 32);
 
 struct InrOutputPushConstants {  // kernels/inr/inr_output.comp
   uint32_t joints, y_row_stride, contact_count, piece_base;
@@ -34,11 +35,13 @@ struct InrLayerTiling {
   uint32_t tile_m, tile_n, workgroup;
 };
 
-// CPU-type devices: lavapipe's register tile (32 x 32 on one subgroup, as the linear kernel);
+// CPU-type devices: lavapipe's register tile (16 x 8 on one subgroup, as the linear kernel and
+// for the same reason: runtime/ops/linear/linear_plan.cpp);
 // GPUs: 4 x 4 per invocation on 64-wide workgroups, untuned (no GPU measured yet).
 InrLayerTiling inr_layer_tiling(const DeviceCaps& caps);
 
-std::vector<engine::SpecConstant> inr_layer_constants(const InrLayerTiling& tiling, const InrLayerParams& params,
-                                                      bool vec4_k);
+// The activation is a push constant (InrLayerPushConstants), not one of these: every
+// specialization is a pipeline a cold shader cache compiles.
+std::vector<engine::SpecConstant> inr_layer_constants(const InrLayerTiling& tiling, bool vec4_k);
 
 }  // namespace toho::runtime

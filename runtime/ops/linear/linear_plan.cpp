@@ -23,11 +23,14 @@ std::string to_string(LinearVariant variant) {
 namespace runtime {
 namespace {
 
-// Register tiles measured on lavapipe with `linear_bench --sweep` (docs/ARCHITECTURE.md): the
-// INR shape runs at 34 GFLOP/s with 32x32, 29-31 with 16x16 or 32x16, 16 with 4x8. The
-// workgroup is one subgroup (one SIMD vector on lavapipe): larger ones ran slower.
-constexpr uint32_t kRegisterTileM = 32;
-constexpr uint32_t kRegisterTileN = 32;
+// The register tile: 16 x 8 outputs per invocation, on one subgroup (one SIMD vector on
+// lavapipe; larger workgroups ran slower). Larger tiles run faster on lavapipe (32 x 32: about
+// twice the GFLOP/s, `linear_bench --sweep`) but the driver unrolls the whole tile and its
+// compile time grows faster than the tile: cold, 32 x 32 took lavapipe 100-200 s per pipeline,
+// 16 x 16 5 s, 16 x 8 2 s (bench/pipeline_compile_bench; docs/PERFORMANCE.md, "Compile
+// time"). kMaxRegisterTileOutputs (runtime/backends/vulkan/pipeline_catalog.hpp) bounds it.
+constexpr uint32_t kRegisterTileM = 16;
+constexpr uint32_t kRegisterTileN = 8;
 
 // The textbook GPU tiling: 64x64 blocks, 16 deep, 4x4 outputs per invocation (256 invocations).
 constexpr uint32_t kBlockM = 64, kBlockN = 64, kBlockK = 16, kThreadM = 4, kThreadN = 4;
