@@ -4,7 +4,8 @@
 // specialization constant 4 and the epilogue. The epilogue's choices (activation, residual,
 // bias) are push constants, not specialization constants: a branch on a uniform value per
 // output costs nothing beside the tile's K loop, while every specialization is a pipeline
-// that lavapipe compiles for 15-40 s from a cold cache. A variant defines LINEAR_XW_TYPE (float or
+// that lavapipe compiles from a cold cache (1-2 s with 16x8 tiles, 100-200 s with 32x32:
+// docs/PERFORMANCE.md, "Compile time"). A variant defines LINEAR_XW_TYPE (float or
 // vec4: the element type X and W are read as) before including this file.
 #ifndef TOHO_LINEAR_COMMON_GLSL
 #define TOHO_LINEAR_COMMON_GLSL
