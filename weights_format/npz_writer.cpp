@@ -3,9 +3,11 @@
 #include <zip.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <mutex>
 
 #include "toho/error.hpp"
 #include "toho/npz.hpp"
@@ -157,9 +159,17 @@ void NpzWriter::commit() {
     throw Error(file + ": cannot write it: the folder '" + folder.string() + "' does not exist (mkdir -p " +
                 folder.string() + ")");
   }
-  // libzip itself writes to its own temporary beside `temporary` and renames it into place.
-  const std::filesystem::path temporary = path_.string() + ".tmp." + std::to_string(::getpid());
+  // libzip itself writes to its own temporary beside `temporary` and renames it into place. The
+  // name is this process's and this call's: writer threads commit archives side by side.
+  static std::atomic<uint64_t> commits{0};
+  const std::filesystem::path temporary =
+      path_.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(commits++);
   const std::string temp = temporary.string();
+  // One archive at a time through libzip: with four writer threads, zip_open of a fresh name
+  // once failed with "Read-only archive" in a CI run (the cause is not found). The fsyncs, where
+  // most of a writer's time goes, stay outside the lock.
+  static std::mutex libzip;
+  std::unique_lock lock(libzip);
   int code = 0;
   zip_t* zip = zip_open(temp.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
   if (zip == nullptr) {
@@ -198,6 +208,7 @@ void NpzWriter::commit() {
     }
   }
   if (zip_close(zip) != 0) abandon("closing the archive");
+  lock.unlock();
   std::error_code error;
   try {
     weights::sync_file(temporary);
