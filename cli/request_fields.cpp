@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/json_floats.hpp"
 #include "cli/start_pose_file.hpp"
 #include "runtime/math/shortest_number.hpp"
 #include "weights_format/bounded_json.hpp"
@@ -30,24 +31,6 @@ uint64_t count_of(const json& value, const std::string& at, uint64_t lowest, uin
   return value.get<uint64_t>();
 }
 
-// A list of up to N numbers (exactly N unless min_count says fewer), each finite, as floats.
-template <size_t N>
-void floats_of(const json& value, const std::string& at, std::array<float, N>& out, size_t min_count = N) {
-  if (!value.is_array() || value.size() < min_count || value.size() > N) {
-    throw UsageError(at + " must be a list of " + (min_count == N ? std::to_string(N) : "up to " + std::to_string(N)) +
-                     " numbers, not " + weights::json_excerpt(value));
-  }
-  for (size_t i = 0; i < value.size(); ++i) {
-    // Finite as the float it is stored as: 1e39 is a finite double but an infinite float.
-    const double number = value[i].is_number() ? value[i].get<double>() : NAN;
-    if (!std::isfinite(static_cast<float>(number))) {
-      throw UsageError(at + "[" + std::to_string(i) + "] is not a finite number" +
-                       (std::isfinite(number) ? std::string(" as a 32-bit float (over 3.4e38)") : std::string()));
-    }
-    out[i] = value[i].get<float>();
-  }
-}
-
 // A value for both segments, or a list of two: [approach, manipulation].
 std::pair<json, json> both_segments(const json& value, const std::string& at, const char* what) {
   if (!value.is_array()) return {value, value};
@@ -68,10 +51,10 @@ void read_object_scale(const json& v, RequestSpec& s, const std::string& at, Sta
   s.object_scale = v.get<float>();
 }
 void read_object_translation(const json& v, RequestSpec& s, const std::string& at, StartPoses&) {
-  floats_of(v, at, s.object_translation);
+  read_floats<UsageError>(v, at, s.object_translation);
 }
 void read_object_rotation(const json& v, RequestSpec& s, const std::string& at, StartPoses&) {
-  floats_of(v, at, s.object_axis_angle);
+  read_floats<UsageError>(v, at, s.object_axis_angle);
   check_rotation_angle(s.object_axis_angle, at);
 }
 void read_support(const json& v, RequestSpec& s, const std::string& at, StartPoses&) {
@@ -83,7 +66,7 @@ void read_support(const json& v, RequestSpec& s, const std::string& at, StartPos
 }
 void read_betas(const json& v, RequestSpec& s, const std::string& at, StartPoses&) {
   s.betas = {};
-  floats_of(v, at, s.betas, 0);
+  read_floats<UsageError>(v, at, s.betas, 0);
 }
 // Loads `source` at the spec's up axis: the pose, and the file's translation (none for a
 // preset or a file without one: standing on the ground).
@@ -109,7 +92,7 @@ void read_start_up(const json& v, RequestSpec& s, const std::string& at, StartPo
   if (s.start_pose && is_npz_start_pose(s.start_pose_source)) load_start_pose(s.start_pose_source, s, at, poses);
 }
 void read_start_translation(const json& v, RequestSpec& s, const std::string& at, StartPoses&) {
-  floats_of(v, at, s.start_translation.emplace());
+  read_floats<UsageError>(v, at, s.start_translation.emplace());
 }
 void read_seed(const json& v, RequestSpec& s, const std::string& at, StartPoses&) {
   s.seed = count_of(v, at, 0, ~uint64_t{0});

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/json_floats.hpp"
 #include "cli/start_pose_file.hpp"
 #include "weights_format/bounded_json.hpp"
 
@@ -13,22 +14,6 @@ namespace toho::cli {
 namespace {
 
 using nlohmann::json;
-
-template <size_t N>
-void read_numbers(const json& value, const std::string& where, std::array<float, N>& out) {
-  if (!value.is_array() || value.size() != N) {
-    throw Error(where + " must be a list of " + std::to_string(N) + " numbers, not " + weights::json_excerpt(value));
-  }
-  for (size_t i = 0; i < N; ++i) {
-    // Finite as the float it is stored as: 1e39 is a finite double but an infinite float.
-    const double number = value[i].is_number() ? value[i].get<double>() : NAN;
-    if (!std::isfinite(static_cast<float>(number))) {
-      throw Error(where + "[" + std::to_string(i) + "] is not a finite number" +
-                  (std::isfinite(number) ? std::string(" as a 32-bit float (over 3.4e38)") : std::string()));
-    }
-    out[i] = value[i].get<float>();
-  }
-}
 
 std::vector<float> pose_6d_from_axis_angle(const std::vector<float>& axis_angle, const std::string& path) {
   std::vector<float> pose_6d;
@@ -49,16 +34,17 @@ StartPose read_json_start_pose(const std::string& path) {
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const json j = weights::parse_bounded_json(text, path);
   StartPose out;
-  if (j.contains("translation")) read_numbers(j["translation"], path + ": 'translation'", out.translation.emplace());
+  if (j.contains("translation"))
+    read_floats<Error>(j["translation"], path + ": 'translation'", out.translation.emplace());
   if (j.contains("pose_6d")) {
     std::array<float, 6 * kBodyJoints> six{};
-    read_numbers(j["pose_6d"], path + ": 'pose_6d'", six);
+    read_floats<Error>(j["pose_6d"], path + ": 'pose_6d'", six);
     out.pose_6d = std::make_shared<const std::vector<float>>(six.begin(), six.end());
     return out;
   }
   if (!j.contains("pose_axis_angle")) throw Error(path + ": needs 'pose_axis_angle' (165 numbers) or 'pose_6d' (330)");
   std::array<float, 3 * kBodyJoints> axis_angle{};
-  read_numbers(j["pose_axis_angle"], path + ": 'pose_axis_angle'", axis_angle);
+  read_floats<Error>(j["pose_axis_angle"], path + ": 'pose_axis_angle'", axis_angle);
   out.pose_6d = std::make_shared<const std::vector<float>>(
       pose_6d_from_axis_angle(std::vector<float>(axis_angle.begin(), axis_angle.end()), path));
   return out;
